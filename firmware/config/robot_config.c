@@ -187,6 +187,8 @@ static frame_t dh_frame(double a, double alpha, double d, double theta)
     return f;
 }
 
+static int finish_load(const loader_t *L, cfg_error_t *e, chain_model_t *m);
+
 int robot_config_load(const char *path, chain_model_t *m, char *err, size_t errlen)
 {
     loader_t L;
@@ -198,24 +200,43 @@ int robot_config_load(const char *path, chain_model_t *m, char *err, size_t errl
     if (cfg_error_finish(&e, ret) != 0) {
         return -1;
     }
+    return finish_load(&L, &e, m);
+}
+
+int robot_config_parse_string(const char *text, const char *name, chain_model_t *m, char *err, size_t errlen)
+{
+    loader_t L;
+    cfg_error_t e;
+    memset(&L, 0, sizeof L);
+    cfg_error_init(&e, name, err, errlen);
+    L.err = &e;
+    int ret = ini_parse_string(text, handler, &L);
+    if (cfg_error_finish(&e, ret) != 0) {
+        return -1;
+    }
+    return finish_load(&L, &e, m);
+}
+
+static int finish_load(const loader_t *L, cfg_error_t *e, chain_model_t *m)
+{
     static const char *const robot_keys[] = {"name", "n_joints", "gravity_m_s2", "wrist_center_frame"};
     for (int k = 0; k < 4; k++) {
-        if (!(L.robot_seen & (1u << k))) {
-            cfg_error(&e, "robot", robot_keys[k], "missing");
-            return cfg_error_finish(&e, 0);
+        if (!(L->robot_seen & (1u << k))) {
+            cfg_error(e, "robot", robot_keys[k], "missing");
+            return cfg_error_finish(e, 0);
         }
     }
-    if (L.base_seen != 3) {
-        cfg_error(&e, "base", (L.base_seen & 1) ? "rpy_rad" : "xyz_m", "missing");
-        return cfg_error_finish(&e, 0);
+    if (L->base_seen != 3) {
+        cfg_error(e, "base", (L->base_seen & 1) ? "rpy_rad" : "xyz_m", "missing");
+        return cfg_error_finish(e, 0);
     }
-    if (L.tool_seen != 15) {
-        cfg_error(&e, "tool", "a_m, alpha_rad, d_m, theta_rad", "missing (all four are required)");
-        return cfg_error_finish(&e, 0);
+    if (L->tool_seen != 15) {
+        cfg_error(e, "tool", "a_m, alpha_rad, d_m, theta_rad", "missing (all four are required)");
+        return cfg_error_finish(e, 0);
     }
-    for (int i = 0; i < L.n_joints; i++) {
+    for (int i = 0; i < L->n_joints; i++) {
         unsigned need = ((1u << N_JOINT_KEYS) - 1u) & ~JOINT_OPTIONAL_MASK;
-        unsigned missing = need & ~L.joint_seen[i];
+        unsigned missing = need & ~L->joint_seen[i];
         if (missing) {
             char sec[24];
             snprintf(sec, sizeof sec, "joint%d", i + 1);
@@ -223,30 +244,30 @@ int robot_config_load(const char *path, chain_model_t *m, char *err, size_t errl
             while (!(missing & (1u << k))) {
                 k++;
             }
-            cfg_error(&e, sec, joint_keys[k], "missing");
-            return cfg_error_finish(&e, 0);
+            cfg_error(e, sec, joint_keys[k], "missing");
+            return cfg_error_finish(e, 0);
         }
     }
-    for (int i = (int)L.n_joints; i < CHAIN_MAX_JOINTS; i++) {
-        if (L.joint_seen[i]) {
+    for (int i = (int)L->n_joints; i < CHAIN_MAX_JOINTS; i++) {
+        if (L->joint_seen[i]) {
             char sec[24];
             snprintf(sec, sizeof sec, "joint%d", i + 1);
-            cfg_error(&e, sec, "", "section beyond n_joints = %ld", L.n_joints);
-            return cfg_error_finish(&e, 0);
+            cfg_error(e, sec, "", "section beyond n_joints = %ld", L->n_joints);
+            return cfg_error_finish(e, 0);
         }
     }
 
     memset(m, 0, sizeof *m);
-    snprintf(m->name, sizeof m->name, "%s", L.name);
-    m->n_joints = (int)L.n_joints;
-    m->wrist_center_frame = (int)L.wrist;
+    snprintf(m->name, sizeof m->name, "%s", L->name);
+    m->n_joints = (int)L->n_joints;
+    m->wrist_center_frame = (int)L->wrist;
     for (int k = 0; k < 3; k++) {
-        m->gravity_m_s2.x[k] = r_from_double(L.gravity[k]);
+        m->gravity_m_s2.x[k] = r_from_double(L->gravity[k]);
     }
-    m->base = robot_config_frame_xyz_rpy(L.base_xyz, L.base_rpy);
-    m->tool = dh_frame(L.tool[0], L.tool[1], L.tool[2], L.tool[3]);
+    m->base = robot_config_frame_xyz_rpy(L->base_xyz, L->base_rpy);
+    m->tool = dh_frame(L->tool[0], L->tool[1], L->tool[2], L->tool[3]);
     for (int i = 0; i < m->n_joints; i++) {
-        const joint_raw_t *j = &L.joint[i];
+        const joint_raw_t *j = &L->joint[i];
         chain_joint_t *o = &m->joint[i];
         o->a_m = r_from_double(j->a);
         o->alpha_rad = r_from_double(j->alpha);
@@ -276,8 +297,8 @@ int robot_config_load(const char *path, chain_model_t *m, char *err, size_t errl
         } else {
             snprintf(sec, sizeof sec, "robot");
         }
-        cfg_error(&e, sec, where.field, "%s", chain_strerror(ce));
-        return cfg_error_finish(&e, 0);
+        cfg_error(e, sec, where.field, "%s", chain_strerror(ce));
+        return cfg_error_finish(e, 0);
     }
     return 0;
 }

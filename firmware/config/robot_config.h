@@ -25,6 +25,9 @@
 /** Loads path into *m. Returns 0, or -1 with a message in err. */
 int robot_config_load(const char *path, chain_model_t *m, char *err, size_t errlen);
 
+/** Same, from the text of a file (name is used in error messages). */
+int robot_config_parse_string(const char *text, const char *name, chain_model_t *m, char *err, size_t errlen);
+
 /** The pose of a frame from xyz (m) and roll-pitch-yaw (rad), R = Rz(yaw)·Ry(pitch)·Rx(roll). */
 frame_t robot_config_frame_xyz_rpy(const double xyz[3], const double rpy[3]);
 
