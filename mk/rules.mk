@@ -74,7 +74,7 @@ bench: $(BENCH_TARGETS)
 	@tools/bench-merge $(BUILD)/bench
 
 lint: | deps
-	@tools/lint.sh $(LINT_DIRS)
+	@LINT_INCLUDES="$(INCLUDES)" tools/lint.sh $(LINT_DIRS)
 
 clean:
 	rm -rf $(BUILD)

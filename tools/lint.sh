@@ -5,7 +5,7 @@ dirs=()
 for d in "$@"; do [ -d "$d" ] && dirs+=("$d"); done
 files=$(find "${dirs[@]}" -name '*.c' -not -path '*/corpus/*' | sort)
 [ -n "$files" ] || { echo "lint: no C files"; exit 0; }
-incs="-Ifirmware/core -Ifirmware/config -Ifirmware/hal -Ibuild/gen"
+incs="${LINT_INCLUDES:--Ifirmware/core -Ifirmware/config -Ifirmware/hal -Isim -Itests/support}"
 for def in REAL_DOUBLE REAL_FLOAT REAL_FIXED; do
     # shellcheck disable=SC2086
     cppcheck --quiet --error-exitcode=1 --std=c11 --enable=warning,performance,portability \

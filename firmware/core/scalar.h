@@ -83,8 +83,20 @@ static inline real_t r_div(real_t a, real_t b) { return a / b; }
 static inline real_t r_neg(real_t a) { return -a; }
 static inline real_t r_abs(real_t a) { return R_FABS(a); }
 /** sqrt(a) for a >= 0; a < 0 returns 0 (never NaN inside the core). */
-static inline real_t r_sqrt(real_t a) { return a > R(0) ? R_SQRT(a) : R(0); }
+static inline real_t r_sqrt(real_t a)
+{
+    if (!(a > R(0))) {
+        return R(0);
+    }
+    return R_SQRT(a); /* cppcheck-suppress invalidFunctionArg ; a > 0 here */
+}
 static inline real_t r_sin(real_t a) { return R_SIN(a); }
+/** sin and cos of a (rad) at once (one CORDIC run in the fixed build). */
+static inline void r_sincos(real_t a, real_t *s, real_t *c)
+{
+    *s = R_SIN(a);
+    *c = R_COS(a);
+}
 static inline real_t r_cos(real_t a) { return R_COS(a); }
 /** atan2(y, x) in rad, in (-π, π]; atan2(0, 0) = 0. */
 static inline real_t r_atan2(real_t y, real_t x) { return R_ATAN2(y, x); }
@@ -151,14 +163,14 @@ static inline real_t r_mul(real_t a, real_t b)
 /** a / b rounded to nearest, saturating; b == 0 saturates with the sign of a. */
 static inline real_t r_div(real_t a, real_t b)
 {
-    if (b.q == 0) {
-        return r_from_raw(a.q >= 0 ? INT32_MAX : -INT32_MAX);
-    }
     int64_t n = (int64_t)a.q * REAL_ONE_RAW;
     int64_t d = b.q;
+    uint64_t ud = (uint64_t)(d < 0 ? -d : d);
+    if (ud == 0u) {
+        return r_from_raw(a.q >= 0 ? INT32_MAX : -INT32_MAX);
+    }
     bool neg = (n < 0) != (d < 0);
     uint64_t un = (uint64_t)(n < 0 ? -n : n);
-    uint64_t ud = (uint64_t)(d < 0 ? -d : d);
     uint64_t uq = (un + ud / 2u) / ud;
     if (uq > (uint64_t)INT32_MAX) {
         uq = (uint64_t)INT32_MAX;
@@ -219,8 +231,8 @@ static const int32_t r_cordic_atan_q30_[R_CORDIC_N_] = {
 #define R_TWO_PI_Q20_ 6588397       /* 2π · 2^20 */
 #define R_HALF_PI_Q30_ 1686629713   /* π/2 · 2^30 */
 
-/* sin and cos of a (rad, Q20) at once, both Q20. */
-static inline void r_sincos_(real_t a, real_t *s, real_t *c)
+/** sin and cos of a (rad) at once: one CORDIC run in the fixed build. */
+static inline void r_sincos(real_t a, real_t *s, real_t *c)
 {
     int32_t t = a.q % R_TWO_PI_Q20_; /* |t| < 2π */
     if (t > R_PI_Q20_) {
@@ -263,14 +275,14 @@ static inline void r_sincos_(real_t a, real_t *s, real_t *c)
 static inline real_t r_sin(real_t a)
 {
     real_t s, c;
-    r_sincos_(a, &s, &c);
+    r_sincos(a, &s, &c);
     return s;
 }
 
 static inline real_t r_cos(real_t a)
 {
     real_t s, c;
-    r_sincos_(a, &s, &c);
+    r_sincos(a, &s, &c);
     return c;
 }
 

@@ -1,0 +1,114 @@
+#!/usr/bin/env python3
+"""Script check of armkin (make test): runs the CLI on a few cases and checks the
+JSON values and the exit codes. Prints PASS:/FAIL: lines; exit 1 on any failure."""
+import json
+import math
+import subprocess
+import sys
+
+ARMKIN = sys.argv[1] if len(sys.argv) > 1 else "build/bin/armkin"
+fails = 0
+
+
+def check(name, ok, detail=""):
+    global fails
+    print(("PASS: " if ok else "FAIL: ") + name + ("" if ok else "  " + detail))
+    if not ok:
+        fails += 1
+
+
+def run(*args):
+    p = subprocess.run([ARMKIN, *args], capture_output=True, text=True, timeout=30)
+    return p.returncode, p.stdout, p.stderr
+
+
+def near(a, b, tol):
+    return all(abs(x - y) <= tol for x, y in zip(a, b)) and len(a) == len(b)
+
+
+def matvec(J, x):
+    return [sum(r[i] * x[i] for i in range(len(x))) for r in J]
+
+
+W7 = "config/robots/wam7.ini"
+W4 = "config/robots/wam4.ini"
+HU = "config/robots/hubo_arm.ini"
+
+# FK vectors of wam.md §1.2
+for q, p in [("0,0,0,0,0,0,0", [0, 0, 0.9109]),
+             ("0,-2,0,3.13,0,0,0", [-0.21164, 0, 0.00672]),
+             ("0.5,0.3,-0.4,1.2,0.2,-0.6,0.9", [0.52421, 0.12703, 0.62420])]:
+    rc, out, err = run("--robot", W7, "--q", q)
+    ok = rc == 0
+    if ok:
+        d = json.loads(out)
+        ok = near(d["position"], p, 6e-5) and d["robot"] == "wam7" and len(d["jacobian"]) == 6 \
+            and all(len(r) == 7 for r in d["jacobian"]) and len(d["rotation"]) == 3
+    check("armkin wam7 fk q=" + q, ok, out + err)
+
+# q = 0 of the WAM is singular (wrist and shoulder aligned, wrist centre on the base axis)
+rc, out, err = run("--robot", W7, "--q", "0,0,0,0,0,0,0")
+d = json.loads(out) if rc == 0 else {}
+check("armkin wam7 q=0 singular", rc == 0 and d["manipulability"] < 1e-9 and d["singularity"] != "regular", out + err)
+
+# twist solve: J·qdot reproduces the twist, qdot[k-1] = 0
+q = "0.1,0.2,0.3,0.4,0.5,0.6,0.7"
+V = [0.05, -0.02, 0.03, 0.1, -0.2, 0.05]
+rc, out, err = run("--robot", W7, "--q", q, "--fixed-joint", "3", "--twist", ",".join(map(str, V)))
+ok = rc == 0
+if ok:
+    d = json.loads(out)
+    ok = d["status"] == "ok" and d["fixed_joint"] == 3 and abs(d["qdot"][2]) < 1e-12 \
+        and near(matvec(d["jacobian"], d["qdot"]), V, 1e-7) and d["singularity"] == "regular" \
+        and d["within_limits"] is True and isinstance(d["det_jw"], float) \
+        and abs(d["det_jw"] - d["manipulability"] ** 2) <= 1e-9 * max(1.0, d["det_jw"])
+check("armkin wam7 twist solve", ok, out + err)
+
+# wrist reference: position rows at the wrist centre
+rc, out, err = run("--robot", W7, "--q", q, "--ref", "wrist")
+check("armkin wam7 --ref wrist", rc == 0 and json.loads(out)["ref"] == "wrist", out + err)
+
+# 4-DOF position-only, joint 3 fixed (the paper's experiment)
+Vp = [0.02, 0.01, -0.03]
+rc, out, err = run("--robot", W4, "--q", "0.3,0.5,-0.2,1.4", "--velocity", ",".join(map(str, Vp)), "--fixed-joint", "3")
+ok = rc == 0
+if ok:
+    d = json.loads(out)
+    ok = d["status"] == "ok" and near(matvec(d["jacobian"][:3], d["qdot"]), Vp, 1e-7) and d["det_jw"] is None
+check("armkin wam4 velocity solve", ok, out + err)
+
+# HUBO: wrist centre 0.69 m below the shoulder at q = 0
+rc, out, err = run("--robot", HU, "--q", "0,0,0,-0.202249,0,0.5,0")
+ok = rc == 0
+if ok:
+    d = json.loads(out)
+    ok = abs(d["measures"]["sw_distance"] - 0.6935424) < 1e-5 and d["singularity"] == "inescapable"
+check("armkin hubo stretch inescapable", ok, out + err)
+
+# singular square solve reports 'singular' (home: wrist axes 5 and 7 aligned)
+rc, out, err = run("--robot", W7, "--q", "0,-2,0,3.13,0,0,0", "--twist", "0.01,0,0,0,0,0")
+ok = rc == 0 and json.loads(out)["status"] == "singular"
+check("armkin singular status", ok, out + err)
+
+# bad input: exit 2, the argument named on stderr, nothing on stdout
+for name, args, word in [
+    ("wrong joint count", ["--robot", W7, "--q", "0,0,0"], "--q"),
+    ("NaN", ["--robot", W7, "--q", "0,0,nan,0,0,0,0"], "--q"),
+    ("inf", ["--robot", W7, "--q", "0,0,inf,0,0,0,0"], "--q"),
+    ("junk number", ["--robot", W7, "--q", "0,0,x,0,0,0,0"], "--q"),
+    ("unknown flag", ["--robot", W7, "--q", "0,0,0,0,0,0,0", "--bogus", "1"], "--bogus"),
+    ("missing robot file", ["--robot", "config/robots/nope.ini", "--q", "0"], "--robot"),
+    ("invalid robot file", ["--robot", "Makefile", "--q", "0"], "--robot"),
+    ("missing --robot", ["--q", "0"], "--robot"),
+    ("missing --q", ["--robot", W7], "--q"),
+    ("bad fixed joint", ["--robot", W7, "--q", "0,0,0,0,0,0,0", "--fixed-joint", "9", "--twist", "0,0,0,0,0,0"],
+     "--fixed-joint"),
+    ("short twist", ["--robot", W7, "--q", "0,0,0,0,0,0,0", "--twist", "0,0,0"], "--twist"),
+    ("bad ref", ["--robot", W7, "--q", "0,0,0,0,0,0,0", "--ref", "elbow"], "--ref"),
+    ("no wrist ref", ["--robot", W4, "--q", "0,0,0,0", "--ref", "wrist"], "--ref"),
+    ("missing value", ["--robot", W7, "--q"], "--q"),
+]:
+    rc, out, err = run(*args)
+    check("armkin bad input: " + name, rc == 2 and out == "" and word in err, "rc=%d out=%r err=%r" % (rc, out, err))
+
+sys.exit(1 if fails else 0)

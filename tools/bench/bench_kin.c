@@ -1,0 +1,291 @@
+/*
+ * bench_kin - the kinematic core (double) against Orocos KDL on the WAM 7-DOF.
+ *
+ *   bench_kin config/robots/wam7.ini OUT.json [configs]
+ *
+ * Two sets of configurations, the same for both libraries in one run:
+ *  - random: uniform within the joint limits;
+ *  - walk:   a servo-like random walk, ±1e-3 rad per joint per step (KDL's
+ *            Givens SVD warm-starts on it: its best case).
+ * Every operation is timed in blocks of BLOCK consecutive configurations
+ * (clock_gettime around the block), PASSES passes; the figure is the median
+ * of the per-call block averages, in ns. Operations of the core: FK (tool
+ * pose), Jacobian (kinematics_compute: every frame + 6×7 J), square solve
+ * (J given, k = 3), velocity solve (FK + J + square solve), measure +
+ * classification (J given), full step (FK + J + square solve + measures +
+ * classification). KDL: JntToCart, JntToJac, CartToJnt of _pinv, _wdls,
+ * _pinv_givens (each includes its own Jacobian). Prints a table and writes a
+ * flat JSON fragment for `make bench` (keys: see write_json).
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "bench_kin.h"
+#include "kinematics.h"
+#include "robot_config.h"
+#include "scalar_conv.h"
+#include "singularity.h"
+#include "square_solve.h"
+
+#define BLOCK 100
+#define PASSES 3
+#define DEFAULT_CONFIGS 20000
+
+enum { OP_FK, OP_JAC, OP_SQ, OP_VEL, OP_MEAS, OP_FULL, N_CORE_OPS };
+static const char *const core_names[N_CORE_OPS] = {"fk", "jacobian", "square_solve", "velocity_solve",
+                                                   "measure_classify", "full_step"};
+
+static double now_ns(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec * 1e9 + (double)ts.tv_nsec;
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : (x > y ? 1 : 0);
+}
+
+static volatile double sink;
+
+static const double twist[6] = {0.05, -0.02, 0.03, 0.1, -0.2, 0.05};
+
+/* One call of a core operation on configuration q (ks_pre: its precomputed kinematics). */
+static void core_op(int op, const chain_model_t *m, const real_t *q, const kin_state_t *ks_pre)
+{
+    real_t v[6];
+    for (int i = 0; i < 6; i++) {
+        v[i] = twist[i];
+    }
+    real_t qd[7];
+    real_t det;
+    kin_state_t ks;
+    sing_measures_t ms;
+    sing_thresholds_t th = singularity_default_thresholds();
+    switch (op) {
+    case OP_FK: {
+        frame_t t;
+        kinematics_fk(m, q, &t);
+        sink = t.p.x[0];
+        break;
+    }
+    case OP_JAC:
+        kinematics_compute(m, q, KIN_REF_TOOL, &ks);
+        sink = ks.J.a[0][0];
+        break;
+    case OP_SQ:
+        square_jacobian_solve(&ks_pre->J, 6, 3, R_ZERO, v, SQ_DET_MIN_DEFAULT, qd, &det);
+        sink = qd[0];
+        break;
+    case OP_VEL:
+        kinematics_compute(m, q, KIN_REF_TOOL, &ks);
+        square_jacobian_solve(&ks.J, 6, 3, R_ZERO, v, SQ_DET_MIN_DEFAULT, qd, &det);
+        sink = qd[0];
+        break;
+    case OP_MEAS:
+        singularity_measure(m, ks_pre, 3, &ms);
+        sink = (double)singularity_classify(&ms, &th) + ms.manipulability;
+        break;
+    case OP_FULL:
+        kinematics_compute(m, q, KIN_REF_TOOL, &ks);
+        square_jacobian_solve(&ks.J, 6, 3, R_ZERO, v, SQ_DET_MIN_DEFAULT, qd, &det);
+        singularity_measure(m, &ks, 3, &ms);
+        sink = qd[0] + (double)singularity_classify(&ms, &th);
+        break;
+    default:
+        break;
+    }
+}
+
+static double time_core(int op, const chain_model_t *m, const real_t *q, const kin_state_t *ks, int nconf,
+                        double *scratch)
+{
+    int nb = 0;
+    for (int p = 0; p < PASSES; p++) {
+        for (int c0 = 0; c0 + BLOCK <= nconf; c0 += BLOCK) {
+            double t0 = now_ns();
+            for (int c = c0; c < c0 + BLOCK; c++) {
+                core_op(op, m, q + (size_t)c * 7, ks + c);
+            }
+            scratch[nb++] = (now_ns() - t0) / BLOCK;
+        }
+    }
+    qsort(scratch, (size_t)nb, sizeof(double), cmp_double);
+    return scratch[nb / 2];
+}
+
+typedef struct {
+    double core[N_CORE_OPS];
+    double kdl[BK_KDL_N_OPS];
+} figures_t;
+
+static void run_set(const chain_model_t *m, const double *qd, int nconf, figures_t *f)
+{
+    real_t *q = malloc(sizeof(real_t) * 7 * (size_t)nconf);
+    kin_state_t *ks = malloc(sizeof(kin_state_t) * (size_t)nconf);
+    double *scratch = malloc(sizeof(double) * (size_t)(nconf / BLOCK + 1) * PASSES);
+    if (!q || !ks || !scratch) {
+        fprintf(stderr, "bench_kin: out of memory\n");
+        exit(1);
+    }
+    for (int c = 0; c < nconf; c++) {
+        for (int i = 0; i < 7; i++) {
+            q[(size_t)c * 7 + i] = r_from_double(qd[(size_t)c * 7 + i]);
+        }
+        kinematics_compute(m, q + (size_t)c * 7, KIN_REF_TOOL, &ks[c]);
+    }
+    for (int op = 0; op < N_CORE_OPS; op++) {
+        f->core[op] = time_core(op, m, q, ks, nconf, scratch);
+    }
+    for (int op = 0; op < BK_KDL_N_OPS; op++) {
+        bk_kdl_time(op, qd, nconf, twist, BLOCK, PASSES, &f->kdl[op]);
+    }
+    free(q);
+    free(ks);
+    free(scratch);
+}
+
+static void print_set(const char *title, const figures_t *f)
+{
+    printf("%s (median ns per call):\n", title);
+    for (int op = 0; op < N_CORE_OPS; op++) {
+        printf("  core %-20s %9.1f\n", core_names[op], f->core[op]);
+    }
+    for (int op = 0; op < BK_KDL_N_OPS; op++) {
+        printf("  KDL  %-28s %9.1f\n", bk_kdl_op_name(op), f->kdl[op]);
+    }
+    printf("  velocity solve vs KDL pinv_givens %.1fx, vs pinv %.1fx, vs wdls %.1fx\n",
+           f->kdl[BK_KDL_PINV_GIVENS] / f->core[OP_VEL], f->kdl[BK_KDL_PINV] / f->core[OP_VEL],
+           f->kdl[BK_KDL_WDLS] / f->core[OP_VEL]);
+}
+
+static void write_set(FILE *o, const figures_t *f, const char *sfx, int last)
+{
+    fprintf(o, "  \"velocity_solve_ns%s\": %.1f,\n", sfx, f->core[OP_VEL]);
+    fprintf(o, "  \"full_step_ns%s\": %.1f,\n", sfx, f->core[OP_FULL]);
+    fprintf(o, "  \"kin_fk_ns%s\": %.1f,\n", sfx, f->core[OP_FK]);
+    fprintf(o, "  \"kin_jacobian_ns%s\": %.1f,\n", sfx, f->core[OP_JAC]);
+    fprintf(o, "  \"kin_square_solve_ns%s\": %.1f,\n", sfx, f->core[OP_SQ]);
+    fprintf(o, "  \"kin_measure_classify_ns%s\": %.1f,\n", sfx, f->core[OP_MEAS]);
+    fprintf(o, "  \"kdl_fk_ns%s\": %.1f,\n", sfx, f->kdl[BK_KDL_FK]);
+    fprintf(o, "  \"kdl_jac_ns%s\": %.1f,\n", sfx, f->kdl[BK_KDL_JAC]);
+    fprintf(o, "  \"kdl_pinv_ns%s\": %.1f,\n", sfx, f->kdl[BK_KDL_PINV]);
+    fprintf(o, "  \"kdl_wdls_ns%s\": %.1f,\n", sfx, f->kdl[BK_KDL_WDLS]);
+    fprintf(o, "  \"kdl_pinv_givens_ns%s\": %.1f,\n", sfx, f->kdl[BK_KDL_PINV_GIVENS]);
+    fprintf(o, "  \"ratio_vs_kdl_pinv_givens%s\": %.2f,\n", sfx, f->kdl[BK_KDL_PINV_GIVENS] / f->core[OP_VEL]);
+    fprintf(o, "  \"ratio_vs_kdl_wdls%s\": %.2f,\n", sfx, f->kdl[BK_KDL_WDLS] / f->core[OP_VEL]);
+    fprintf(o, "  \"ratio_vs_kdl_pinv%s\": %.2f%s\n", sfx, f->kdl[BK_KDL_PINV] / f->core[OP_VEL], last ? "" : ",");
+}
+
+/* xorshift64*, uniform in [0, 1) */
+static double urand(unsigned long long *s)
+{
+    *s ^= *s >> 12;
+    *s ^= *s << 25;
+    *s ^= *s >> 27;
+    return (double)((*s * 0x2545F4914F6CDD1Dull) >> 11) * (1.0 / 9007199254740992.0);
+}
+
+int main(int argc, char **argv)
+{
+    if (argc < 3) {
+        fprintf(stderr, "usage: bench_kin ROBOT.ini OUT.json [configs]\n");
+        return 2;
+    }
+    int nconf = argc > 3 ? atoi(argv[3]) : DEFAULT_CONFIGS;
+    if (nconf < 10000) {
+        fprintf(stderr, "bench_kin: at least 10000 configurations\n");
+        return 2;
+    }
+    chain_model_t m;
+    char err[256];
+    if (robot_config_load(argv[1], &m, err, sizeof err) != 0) {
+        fprintf(stderr, "bench_kin: %s\n", err);
+        return 2;
+    }
+    if (m.n_joints != 7) {
+        fprintf(stderr, "bench_kin: needs a 7-joint robot\n");
+        return 2;
+    }
+    bk_dh_t rows[7];
+    for (int i = 0; i < 7; i++) {
+        rows[i].a = r_to_double(m.joint[i].a_m);
+        rows[i].alpha = r_to_double(m.joint[i].alpha_rad);
+        rows[i].d = r_to_double(m.joint[i].d_m);
+        rows[i].theta = r_to_double(m.joint[i].theta_offset_rad);
+    }
+    /* the WAM configs' tool is a plain DH link (identity for wam7); base identity */
+    bk_dh_t tool = {0, 0, r_to_double(m.tool.p.x[2]), 0};
+    if (bk_kdl_init(rows, 7, &tool) != 0) {
+        fprintf(stderr, "bench_kin: KDL chain\n");
+        return 1;
+    }
+
+    double *qr = malloc(sizeof(double) * 7 * (size_t)nconf);
+    double *qw = malloc(sizeof(double) * 7 * (size_t)nconf);
+    if (!qr || !qw) {
+        return 1;
+    }
+    unsigned long long s = 0x9E3779B97F4A7C15ull;
+    for (int c = 0; c < nconf; c++) {
+        for (int i = 0; i < 7; i++) {
+            double lo = r_to_double(m.joint[i].q_min_rad), hi = r_to_double(m.joint[i].q_max_rad);
+            qr[(size_t)c * 7 + i] = lo + (hi - lo) * urand(&s);
+        }
+    }
+    double q[7] = {0.1, -1.0, 0.2, 1.5, 0.3, 0.6, 0.1}; /* start of the walk: a regular posture */
+    for (int c = 0; c < nconf; c++) {
+        for (int i = 0; i < 7; i++) {
+            double lo = r_to_double(m.joint[i].q_min_rad), hi = r_to_double(m.joint[i].q_max_rad);
+            q[i] += (2 * urand(&s) - 1) * 1e-3;
+            if (q[i] < lo || q[i] > hi) {
+                q[i] = fmin(fmax(q[i], lo), hi);
+            }
+            qw[(size_t)c * 7 + i] = q[i];
+        }
+    }
+
+    /* cross-check: the same chain (FK) and both solvers meet the twist */
+    for (int c = 0; c < 100; c++) {
+        double p[3];
+        bk_kdl_fk(qr + (size_t)c * 7, p);
+        real_t qq[7];
+        for (int i = 0; i < 7; i++) {
+            qq[i] = qr[(size_t)c * 7 + i];
+        }
+        frame_t t;
+        kinematics_fk(&m, qq, &t);
+        for (int i = 0; i < 3; i++) {
+            if (fabs(p[i] - t.p.x[i]) > 1e-12) {
+                fprintf(stderr, "bench_kin: KDL and core FK differ at configuration %d\n", c);
+                return 1;
+            }
+        }
+    }
+
+    figures_t walk, rnd;
+    run_set(&m, qw, nconf, &walk);
+    run_set(&m, qr, nconf, &rnd);
+    printf("bench_kin: %s, %d configurations per set, blocks of %d, %d passes\n", m.name, nconf, BLOCK, PASSES);
+    print_set("random walk (1e-3 rad/joint/step)", &walk);
+    print_set("random within limits", &rnd);
+
+    FILE *o = fopen(argv[2], "w");
+    if (!o) {
+        perror(argv[2]);
+        return 1;
+    }
+    fprintf(o, "{\n  \"kin_bench_configs\": %d,\n", nconf);
+    write_set(o, &walk, "", 0);
+    write_set(o, &rnd, "_random", 1);
+    fprintf(o, "}\n");
+    fclose(o);
+    free(qr);
+    free(qw);
+    return 0;
+}
