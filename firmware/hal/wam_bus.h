@@ -1,0 +1,137 @@
+/*
+ * wam_bus.h - the controller's side of the Puck bus: libbarrett's start-up
+ * sequence and the per-cycle exchange, over any can.h backend.
+ *
+ * Start-up (wam_bus_startup, then wam_bus_wait_active), as libbarrett 1.2.4
+ * ProductManager / SafetyModule / LowLevelWam do it (wam.md §4.5):
+ *   1. enumerate IDs 1..31 with GET STAT (enumerate_timeout_s each); GET ROLE
+ *      and VERS of every node found; every configured puck and the safety
+ *      module must be present with a supported firmware (puck_table_for);
+ *   2. safety module: reset VL1, VL2, TL1, TL2 (SET DEF = prop, SET LOAD =
+ *      prop, GET STAT), then write the configured limits;
+ *   3. poll the safety module's MODE every 0.25 s until IDLE; GET ZERO;
+ *   4. wake pucks in RESET: SET STAT = 2 wake_gap_s apart, wait wake_wait_s,
+ *      GET STAT must read READY;
+ *   5. GET CTS and IPNM of every puck (they replace the configured values);
+ *   6. SET MODE = IDLE to group 0x404;
+ *   7. if ZERO != 1: SET P = floor(j2pp·home) on every puck, SET ZERO = 1;
+ *      then SET IFAULT = 5 on the safety module;
+ *   8. (wam_bus_wait_active) poll MODE every 50 ms until ACTIVE.
+ * GETs are idempotent and re-sent up to property_retries times; SETs are not
+ * acknowledged by the protocol and are sent once.
+ *
+ * Each cycle: wam_bus_request_positions (drains late replies of the last
+ * cycle, sends GET P to 0x404), wam_bus_collect_positions (waits until every
+ * puck has answered or position_timeout_s has passed; at k/(R+1) of it,
+ * k = 1..R = position_retries, it re-sends GET P to the pucks still silent,
+ * or to the group when none answered), then
+ * wam_bus_send_torques (packed torques to 0x401 and 0x402). A puck that
+ * misses a cycle keeps its last position and makes the link DEGRADED;
+ * miss_cycles_fault consecutive misses make it FAULT (latched): zero torques
+ * and SET MODE = IDLE to 0x404 (the pucks brake), and every later torque
+ * frame carries zeros.
+ */
+#ifndef ARM_WAM_BUS_H
+#define ARM_WAM_BUS_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "bus_config.h"
+#include "can.h"
+#include "puck.h"
+
+typedef enum {
+    WAM_BUS_OK = 0,
+    WAM_BUS_E_CAN,           /* the CAN backend failed (see msg) */
+    WAM_BUS_E_MISSING_PUCK,  /* a configured puck or the safety module did not answer enumeration */
+    WAM_BUS_E_FIRMWARE,      /* a node's ROLE/VERS has no supported property table */
+    WAM_BUS_E_TIMEOUT,       /* a reply or a state did not come in time */
+    WAM_BUS_E_WAKE,          /* a puck did not reach STAT = READY after the wake */
+    WAM_BUS_E_ESTOP,         /* the safety module is in E-stop */
+    WAM_BUS_E_STATE,         /* call out of order (e.g. a cycle before start-up) */
+    WAM_BUS_E_FAULT,         /* the link is in FAULT (latched) */
+} wam_bus_err_t;
+
+const char *wam_bus_strerror(wam_bus_err_t e);
+
+typedef enum {
+    WAM_LINK_OK = 0,      /* every puck answered this cycle */
+    WAM_LINK_DEGRADED,    /* some puck missed 1..miss_cycles_fault-1 consecutive cycles */
+    WAM_LINK_FAULT,       /* a puck missed miss_cycles_fault cycles: safe hold, latched */
+} wam_link_status_t;
+
+const char *wam_link_status_name(wam_link_status_t s);
+
+typedef enum {
+    WAM_BUS_STATE_INIT = 0,
+    WAM_BUS_STATE_READY,  /* start-up done, pucks IDLE */
+    WAM_BUS_STATE_ACTIVE, /* safety module ACTIVE */
+} wam_bus_state_t;
+
+typedef struct {
+    uint64_t cycles;            /* GET P requests sent */
+    uint64_t replies;           /* position replies accepted in their cycle */
+    uint64_t lost_replies;      /* puck-cycles without a reply by the deadline */
+    uint64_t late_replies;      /* position replies that came after their deadline */
+    uint64_t duplicate_replies; /* a second reply of one puck in one cycle */
+    uint64_t retries;           /* individual GET P re-requests */
+    uint64_t degraded_cycles;   /* cycles that ended DEGRADED */
+    uint64_t property_retries;  /* GETs re-sent during start-up */
+    uint64_t ignored_frames;    /* safety broadcasts (0x540) and frames of other kinds */
+    uint64_t bad_frames;        /* frames that break the protocol */
+    uint64_t saturated;         /* motor torques clamped at ±8191 */
+    int max_consecutive_miss;   /* worst run of misses of any puck */
+    int64_t last_cycle_us;      /* GET P to last reply of the last complete cycle */
+} wam_bus_stats_t;
+
+typedef struct {
+    can_if_t *can;
+    const bus_config_t *cfg;
+    int n;                         /* motors = pucks */
+    puck_transmission_t tx;        /* with CTS/IPNM as the pucks reported */
+    wam_bus_state_t state;
+    wam_link_status_t status;
+    int fault_node;                /* the puck that caused FAULT, 0 if none */
+    int32_t p[PUCK_MAX_MOTORS];    /* last motor positions, counts (by motor) */
+    int miss[PUCK_MAX_MOTORS];     /* consecutive missed cycles (by motor) */
+    bool got[PUCK_MAX_MOTORS];     /* replied in the current cycle */
+    int retries_left;
+    bool cycle_open;
+    int64_t t_request_us;
+    bool found[PUCK_MAX_NODE + 1];
+    int32_t role[PUCK_MAX_NODE + 1], vers[PUCK_MAX_NODE + 1], stat[PUCK_MAX_NODE + 1];
+    int32_t safety_zero;
+    wam_bus_stats_t stats;
+    char msg[200];                 /* detail of the last error */
+} wam_bus_t;
+
+/** Binds wb to an open CAN endpoint and a loaded bus config (both outlive wb). Sets the receive filter. */
+wam_bus_err_t wam_bus_init(wam_bus_t *wb, can_if_t *can, const bus_config_t *cfg);
+
+/** Steps 1-7 above; home_jp = the joint angles (rad) the arm rests at for zeroing. Detail in wb->msg. */
+wam_bus_err_t wam_bus_startup(wam_bus_t *wb, const real_t *home_jp);
+/** Step 8: waits up to wait_active_timeout_s for the safety module's ACTIVE. */
+wam_bus_err_t wam_bus_wait_active(wam_bus_t *wb);
+
+/** GET property prop of node (table by its firmware) into *value, with timeout and retries. */
+wam_bus_err_t wam_bus_get_property(wam_bus_t *wb, int node, puck_prop_t prop, int32_t *value);
+/** SET property prop of node (or group 0x400|g) to value. */
+wam_bus_err_t wam_bus_set_property(wam_bus_t *wb, uint32_t to, puck_prop_t prop, int32_t value);
+
+/** Starts a cycle: drains late replies, sends GET P to 0x404. */
+wam_bus_err_t wam_bus_request_positions(wam_bus_t *wb);
+/**
+ * Never waits: takes the position replies already received; true when every
+ * puck has answered (then wam_bus_collect_positions returns at once). For a
+ * loop that does other work between GET P and the deadline.
+ */
+bool wam_bus_poll_positions(wam_bus_t *wb);
+/** Ends the positions phase (waits until all replies or the deadline): jp (rad, by joint) from the latest counts; returns the link status. */
+wam_link_status_t wam_bus_collect_positions(wam_bus_t *wb, real_t *jp);
+/** Sends jt (N·m, by joint) as packed puck torques (zeros once FAULT). */
+wam_bus_err_t wam_bus_send_torques(wam_bus_t *wb, const real_t *jt);
+/** Zero torques and SET MODE = IDLE to 0x404: the pucks brake. */
+wam_bus_err_t wam_bus_safe_hold(wam_bus_t *wb);
+
+#endif

@@ -1,0 +1,362 @@
+/* The controller's start-up sequence and per-cycle exchange against the
+ * emulated pucks over the loopback backend, with its failure modes. */
+#include "rig.h"
+
+#define C_MODE 8
+#define C_STAT 5
+
+static void assert_msg_has(const wam_bus_t *wb, const char *needle)
+{
+    if (strstr(wb->msg, needle) == NULL) {
+        fail_msg("message '%s' lacks '%s'", wb->msg, needle);
+    }
+}
+
+static void test_startup_and_cycles(void **state)
+{
+    (void)state;
+    rig_t *r = rig_new("wam7", 1);
+    for (int i = 0; i < 7; i++) {
+        assert_int_equal(r->pk.p[i].props[C_STAT], PUCK_STAT_RESET);
+    }
+    assert_int_equal(wam_bus_startup(&r->wb, r->home), WAM_BUS_OK);
+    /* enumeration found exactly the seven pucks and the safety module */
+    for (int id = 1; id <= 31; id++) {
+        assert_int_equal(r->wb.found[id], (id <= 7 || id == 10));
+    }
+    for (int i = 0; i < 7; i++) {
+        assert_int_equal(r->pk.p[i].props[C_STAT], PUCK_STAT_READY);
+        assert_int_equal(r->pk.p[i].props[C_MODE], PUCK_MODE_IDLE);
+        assert_int_equal(r->wb.tx.ipnm[i], r->cfg.ipnm[i]);
+        assert_int_equal(r->wb.tx.cts[i], 4096);
+    }
+    assert_int_equal(r->pk.sm.ram[42], 1);                  /* ZERO */
+    assert_int_equal(r->pk.sm.ram[55], PUCK_IFAULT_DEFAULT); /* IFAULT */
+    assert_int_equal(r->pk.sm.ram[47], 4731);                /* TL1 */
+    assert_int_equal(r->pk.sm.ram[48], 5204);                /* TL2 */
+    /* the wake wait (1 s) dominates the virtual start-up time */
+    assert_true(r->bus.now_us > 1000000 && r->bus.now_us < 1500000);
+    /* zeroed at home: the pucks report floor(j2pp·home) */
+    int32_t p[7];
+    puck_j2pp(&r->wb.tx, r->home, p);
+    for (int i = 0; i < 7; i++) {
+        assert_int_equal(pucks_counts(&r->pk, i, r->q), p[i]);
+    }
+    /* not ACTIVE yet: a wait times out, then the operator activates */
+    r->cfg.wait_active_timeout_s = 0.2;
+    assert_int_equal(wam_bus_wait_active(&r->wb), WAM_BUS_E_TIMEOUT);
+    assert_msg_has(&r->wb, "not ACTIVE");
+    assert_true(safety_module_activate(&r->pk.sm, r->bus.now_us));
+    assert_int_equal(wam_bus_wait_active(&r->wb), WAM_BUS_OK);
+    for (int i = 0; i < 7; i++) {
+        assert_int_equal(r->pk.p[i].props[C_MODE], PUCK_MODE_TORQUE);
+    }
+    /* cycles: positions back at home, torques through IPNM and j2mt */
+    real_t jt[7] = {R(1.0), R(-2.0), R(0.5), R(1.5), R(0.2), R(-0.3), R(0.1)};
+    real_t jp[7];
+    can_stats_t s0 = can_get_stats(&r->host);
+    for (int k = 0; k < 200; k++) {
+        assert_int_equal(rig_cycle(r, jt, jp), WAM_LINK_OK);
+    }
+    for (int j = 0; j < 7; j++) {
+        assert_near(r_to_double(jp[j]), r->q[j], 2e-4); /* within about one count at the joint */
+    }
+    double applied[7], zero[7] = {0};
+    pucks_joint_torques(&r->pk, zero, applied);
+    for (int j = 0; j < 7; j++) {
+        assert_near(applied[j], r_to_double(jt[j]), 0.02); /* 0.5 count of the coarsest motor */
+    }
+    can_stats_t s1 = can_get_stats(&r->host);
+    assert_int_equal(s1.tx_frames - s0.tx_frames, 200 * 3); /* GET P + 0x401 + 0x402 */
+    assert_int_equal(s1.rx_frames - s0.rx_frames, 200 * 7);
+    assert_int_equal(r->wb.stats.lost_replies, 0);
+    assert_int_equal(r->wb.stats.late_replies, 0);
+    /* GET P (58 bits) then 7 replies of 71 + stuffing bits on a 1 Mbit/s wire */
+    assert_true(r->wb.stats.last_cycle_us >= 58 + 7 * 71 && r->wb.stats.last_cycle_us <= 58 + 7 * 71 + 60);
+    /* non-blocking use: nothing is in right after GET P; 0.8 ms later (7 replies on the wire) all are */
+    assert_int_equal(wam_bus_request_positions(&r->wb), WAM_BUS_OK);
+    assert_false(wam_bus_poll_positions(&r->wb));
+    can_wait_us(&r->host, 800);
+    assert_true(wam_bus_poll_positions(&r->wb));
+    int64_t t_before = r->bus.now_us;
+    assert_int_equal(wam_bus_collect_positions(&r->wb, jp), WAM_LINK_OK);
+    assert_int_equal(r->bus.now_us, t_before); /* returned at once */
+    assert_int_equal(wam_bus_send_torques(&r->wb, jt), WAM_BUS_OK);
+    /* the safety module saw every GET P: no heartbeat fault */
+    assert_int_equal(r->pk.sm.mode, SAFETY_MODE_ACTIVE);
+    assert_int_equal(r->pk.sm.stats.heartbeat_faults, 0);
+    rig_free(r);
+}
+
+static void test_startup_wam4(void **state)
+{
+    (void)state;
+    rig_t *r = rig_new("wam4", 2);
+    rig_bring_up(r);
+    real_t jt[4] = {R(0), R(0), R(0), R(0)}, jp[4];
+    can_stats_t s0 = can_get_stats(&r->host);
+    for (int k = 0; k < 10; k++) {
+        assert_int_equal(rig_cycle(r, jt, jp), WAM_LINK_OK);
+    }
+    assert_int_equal(can_get_stats(&r->host).tx_frames - s0.tx_frames, 10 * 2); /* only 0x401 */
+    rig_free(r);
+}
+
+static void test_missing_puck(void **state)
+{
+    (void)state;
+    rig_t *r = rig_new("wam7", 3);
+    r->pk.p[3].silent = true; /* puck 4 */
+    assert_int_equal(wam_bus_startup(&r->wb, r->home), WAM_BUS_E_MISSING_PUCK);
+    assert_msg_has(&r->wb, "puck 4");
+    rig_free(r);
+    r = rig_new("wam7", 3);
+    r->pk.has_safety = false; /* no safety module on the bus */
+    assert_int_equal(wam_bus_startup(&r->wb, r->home), WAM_BUS_E_MISSING_PUCK);
+    assert_msg_has(&r->wb, "safety module (node 10)");
+    rig_free(r);
+}
+
+static void test_wrong_firmware(void **state)
+{
+    (void)state;
+    rig_t *r = rig_new("wam7", 4);
+    r->pk.p[2].props[0] = 150; /* puck 3 VERS */
+    assert_int_equal(wam_bus_startup(&r->wb, r->home), WAM_BUS_E_FIRMWARE);
+    assert_msg_has(&r->wb, "puck 3");
+    assert_msg_has(&r->wb, "VERS 150");
+    rig_free(r);
+    r = rig_new("wam7", 4);
+    r->pk.sm.ram[0] = 40; /* safety VERS */
+    assert_int_equal(wam_bus_startup(&r->wb, r->home), WAM_BUS_E_FIRMWARE);
+    assert_msg_has(&r->wb, "safety module");
+    rig_free(r);
+    r = rig_new("wam7", 4);
+    r->pk.p[6].props[1] = 5; /* puck 7 claims to be a BarrettHand puck */
+    assert_int_equal(wam_bus_startup(&r->wb, r->home), WAM_BUS_E_FIRMWARE);
+    assert_msg_has(&r->wb, "puck 7");
+    rig_free(r);
+}
+
+static void test_startup_timeouts(void **state)
+{
+    (void)state;
+    /* safety module left in E-stop: waitForWam gives up after wait_idle_timeout_s */
+    rig_t *r = rig_new("wam7", 5);
+    r->cfg.wait_idle_timeout_s = 1.0;
+    safety_module_estop(&r->pk.sm);
+    assert_int_equal(wam_bus_startup(&r->wb, r->home), WAM_BUS_E_TIMEOUT);
+    assert_msg_has(&r->wb, "E-stop");
+    rig_free(r);
+    /* a puck that never finishes booting after SET STAT=2 */
+    r = rig_new("wam7", 5);
+    r->pk.boot_us = 5000000;
+    assert_int_equal(wam_bus_startup(&r->wb, r->home), WAM_BUS_E_WAKE);
+    assert_msg_has(&r->wb, "puck 1");
+    rig_free(r);
+    /* a puck that answers enumeration, then goes quiet for property reads (timeout after retries) */
+    r = rig_new("wam7", 5);
+    can_loopback_set_drop(&r->bus, 0);
+    assert_int_equal(wam_bus_startup(&r->wb, r->home), WAM_BUS_OK);
+    r->pk.p[4].silent = true;
+    int32_t v;
+    assert_int_equal(wam_bus_get_property(&r->wb, 5, PUCK_P_IPNM, &v), WAM_BUS_E_TIMEOUT);
+    assert_msg_has(&r->wb, "GET IPNM of node 5");
+    assert_int_equal(r->wb.stats.property_retries, (uint64_t)r->cfg.property_retries);
+    r->pk.p[4].silent = false;
+    assert_int_equal(wam_bus_get_property(&r->wb, 5, PUCK_P_IPNM, &v), WAM_BUS_OK);
+    assert_int_equal(v, 6500);
+    /* cycles before start-up are refused */
+    wam_bus_t fresh;
+    assert_int_equal(wam_bus_init(&fresh, &r->host, &r->cfg), WAM_BUS_OK);
+    assert_int_equal(wam_bus_request_positions(&fresh), WAM_BUS_E_STATE);
+    rig_free(r);
+}
+
+/* Runs n cycles with zero torque; returns how many ended in each status. */
+static void run(rig_t *r, int n, int counts[3])
+{
+    real_t jt[7] = {R(0), R(0), R(0), R(0), R(0), R(0), R(0)}, jp[7];
+    counts[0] = counts[1] = counts[2] = 0;
+    for (int k = 0; k < n; k++) {
+        counts[rig_cycle(r, jt, jp)]++;
+        for (int j = 0; j < 7; j++) {
+            assert_near(r_to_double(jp[j]), r->q[j], 2e-4); /* held values stay right */
+        }
+    }
+}
+
+static void test_lost_frames_1_and_10_percent(void **state)
+{
+    (void)state;
+    uint32_t ppm[2] = {10000, 100000};
+    for (int t = 0; t < 2; t++) {
+        rig_t *r = rig_new("wam7", 10 + (uint64_t)t);
+        rig_bring_up(r);
+        can_loopback_set_drop(&r->bus, ppm[t]);
+        int c[3];
+        run(r, 1000, c);
+        /* frames are lost (GET P, replies, retries) but a retry within the cycle recovers most,
+         * and no puck misses 5 cycles in a row */
+        assert_true(r->bus.stats.dropped > 0);
+        assert_true(r->wb.stats.retries > 0);
+        assert_true(r->wb.stats.lost_replies > 0);
+        assert_true(c[WAM_LINK_DEGRADED] > 0);
+        assert_int_equal(c[WAM_LINK_FAULT], 0);
+        assert_true(r->wb.stats.max_consecutive_miss < r->cfg.miss_cycles_fault);
+        /* lost puck-cycles stay well below the raw drop rate thanks to the retry */
+        double lost_rate = (double)r->wb.stats.lost_replies / (1000.0 * 7);
+        assert_true(lost_rate < (double)ppm[t] / 1e6);
+        print_message("drop %.0f %%: lost %.4f of puck-cycles, %d degraded cycles, %llu retries\n",
+                      ppm[t] / 1e4, lost_rate, c[WAM_LINK_DEGRADED], (unsigned long long)r->wb.stats.retries);
+        rig_free(r);
+    }
+}
+
+static void test_all_frames_lost(void **state)
+{
+    (void)state;
+    rig_t *r = rig_new("wam7", 12);
+    rig_bring_up(r);
+    can_loopback_set_drop(&r->bus, 1000000);
+    real_t jt[7] = {R(1), R(1), R(1), R(1), R(1), R(1), R(1)}, jp[7];
+    int n = r->cfg.miss_cycles_fault;
+    for (int k = 1; k < n; k++) {
+        assert_int_equal(rig_cycle(r, jt, jp), WAM_LINK_DEGRADED);
+    }
+    assert_int_equal(rig_cycle(r, jt, jp), WAM_LINK_FAULT); /* exactly at miss_cycles_fault */
+    assert_int_equal(r->wb.stats.max_consecutive_miss, n);
+    /* nothing reaches the pucks, so the safety module's heartbeat watchdog takes them to IDLE */
+    can_wait_us(&r->host, 150000);
+    assert_int_equal(r->pk.sm.mode, SAFETY_MODE_IDLE);
+    assert_int_equal(r->pk.sm.stats.heartbeat_faults, 1);
+    assert_true(r->pk.sm.fault_mask & (1u << SAFETY_CH_HEARTBEAT));
+    for (int i = 0; i < 7; i++) {
+        assert_int_equal(r->pk.p[i].props[C_MODE], PUCK_MODE_IDLE);
+    }
+    /* IDLE brakes: torque opposes motion */
+    double qd[7] = {1, 1, 1, 1, 1, 1, 1}, tau[7];
+    pucks_joint_torques(&r->pk, qd, tau);
+    for (int j = 0; j < 7; j++) {
+        assert_true(tau[j] < 0);
+    }
+    /* the fault is latched */
+    can_loopback_set_drop(&r->bus, 0);
+    assert_int_equal(rig_cycle(r, jt, jp), WAM_LINK_FAULT);
+    assert_int_equal(wam_bus_send_torques(&r->wb, jt), WAM_BUS_E_FAULT);
+    rig_free(r);
+}
+
+static void test_puck_stops_answering(void **state)
+{
+    (void)state;
+    rig_t *r = rig_new("wam7", 13);
+    rig_bring_up(r);
+    real_t jt[7] = {R(2), R(0), R(0), R(0), R(0), R(0), R(0)}, jp[7];
+    for (int k = 0; k < 50; k++) {
+        assert_int_equal(rig_cycle(r, jt, jp), WAM_LINK_OK);
+    }
+    assert_true(r->pk.p[0].torque_cmd != 0);
+    can_loopback_silence(&r->bus, 3, true); /* puck 3's frames never arrive */
+    int n = r->cfg.miss_cycles_fault;
+    for (int k = 1; k < n; k++) {
+        assert_int_equal(rig_cycle(r, jt, jp), WAM_LINK_DEGRADED);
+    }
+    assert_int_equal(rig_cycle(r, jt, jp), WAM_LINK_FAULT);
+    assert_int_equal(r->wb.fault_node, 3);
+    assert_msg_has(&r->wb, "puck 3");
+    /* safe hold: the host's SET MODE = IDLE to 0x404 reached the pucks, zero torque commands */
+    for (int i = 0; i < 7; i++) {
+        assert_int_equal(r->pk.p[i].props[C_MODE], PUCK_MODE_IDLE);
+        assert_int_equal(r->pk.p[i].torque_cmd, 0);
+    }
+    double qd[7] = {0}, tau[7];
+    pucks_joint_torques(&r->pk, qd, tau);
+    for (int j = 0; j < 7; j++) {
+        assert_near(tau[j], 0, 1e-12);
+    }
+    assert_int_equal(r->wb.stats.retries, (uint64_t)n * (uint64_t)r->cfg.position_retries);
+    rig_free(r);
+}
+
+static void test_late_replies(void **state)
+{
+    (void)state;
+    rig_t *r = rig_new("wam7", 14);
+    rig_bring_up(r);
+    int c[3];
+    /* 0.2 ms late: still before the retry point and the 1.5 ms deadline */
+    can_loopback_set_delay(&r->bus, 6, 200);
+    run(r, 20, c);
+    assert_int_equal(c[WAM_LINK_OK], 20);
+    assert_int_equal(r->wb.stats.late_replies, 0);
+    /* 1.2 ms late: puck 6's reply (sent ~0.5 ms after GET P) lands after the 1.5 ms deadline and before
+     * the next GET P at 2 ms: counted late, the puck counts as missed. Without retries here, so no
+     * re-request's answer crosses into the next cycle (the protocol has no sequence numbers: a reply
+     * that crosses the next GET P cannot be told from a fresh one). */
+    r->cfg.position_retries = 0;
+    can_loopback_set_delay(&r->bus, 6, 1200);
+    real_t jt[7] = {R(0), R(0), R(0), R(0), R(0), R(0), R(0)}, jp[7];
+    int n = r->cfg.miss_cycles_fault;
+    for (int k = 1; k < n; k++) {
+        assert_int_equal(rig_cycle(r, jt, jp), WAM_LINK_DEGRADED);
+    }
+    assert_int_equal(rig_cycle(r, jt, jp), WAM_LINK_FAULT);
+    assert_int_equal(r->wb.fault_node, 6);
+    assert_true(r->wb.stats.late_replies >= (uint64_t)(n - 1));
+    rig_free(r);
+}
+
+static void test_safety_through_the_link(void **state)
+{
+    (void)state;
+    rig_t *r = rig_new("wam7", 15);
+    rig_bring_up(r);
+    real_t jp[7];
+    /* 3 N·m on J7 is 0.2 N·m motor torque = 3511 counts (< TL1); 6 N·m = 7022 counts > TL2 5204 */
+    real_t ok[7] = {R(0), R(0), R(0), R(0), R(0), R(0), R(3.0)};
+    real_t trip[7] = {R(0), R(0), R(0), R(0), R(0), R(0), R(6.0)};
+    for (int k = 0; k < 10; k++) {
+        assert_int_equal(rig_cycle(r, ok, jp), WAM_LINK_OK);
+    }
+    assert_int_equal(r->pk.sm.mode, SAFETY_MODE_ACTIVE);
+    assert_int_equal(r->pk.p[6].torque_cmd, -3511);
+    assert_int_equal(rig_cycle(r, trip, jp), WAM_LINK_OK);
+    assert_int_equal(rig_cycle(r, trip, jp), WAM_LINK_OK); /* positions keep coming: the link is fine */
+    assert_int_equal(r->pk.sm.mode, SAFETY_MODE_IDLE);
+    assert_int_equal(r->pk.sm.stats.torque_faults, 1);
+    for (int i = 0; i < 7; i++) {
+        assert_int_equal(r->pk.p[i].props[C_MODE], PUCK_MODE_IDLE); /* via the 0x540 broadcast */
+    }
+    /* E-stop while waiting for activate */
+    safety_module_estop(&r->pk.sm);
+    assert_int_equal(wam_bus_wait_active(&r->wb), WAM_BUS_E_ESTOP);
+    assert_msg_has(&r->wb, "E-stop");
+    int32_t mode;
+    assert_int_equal(wam_bus_get_property(&r->wb, 10, PUCK_P_MODE, &mode), WAM_BUS_OK);
+    assert_int_equal(mode, SAFETY_MODE_ESTOP);
+    /* Shift-idle, Shift-activate: back in TORQUE */
+    safety_module_idle(&r->pk.sm, r->bus.now_us);
+    assert_true(safety_module_activate(&r->pk.sm, r->bus.now_us));
+    assert_int_equal(wam_bus_wait_active(&r->wb), WAM_BUS_OK);
+    assert_int_equal(rig_cycle(r, ok, jp), WAM_LINK_OK);
+    assert_int_equal(r->pk.p[0].props[C_MODE], PUCK_MODE_TORQUE);
+    rig_free(r);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_startup_and_cycles),
+        cmocka_unit_test(test_startup_wam4),
+        cmocka_unit_test(test_missing_puck),
+        cmocka_unit_test(test_wrong_firmware),
+        cmocka_unit_test(test_startup_timeouts),
+        cmocka_unit_test(test_lost_frames_1_and_10_percent),
+        cmocka_unit_test(test_all_frames_lost),
+        cmocka_unit_test(test_puck_stops_answering),
+        cmocka_unit_test(test_late_replies),
+        cmocka_unit_test(test_safety_through_the_link),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
