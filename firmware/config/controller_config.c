@@ -1,0 +1,392 @@
+#include "controller_config.h"
+
+#include <ini.h>
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "cfg_parse.h"
+#include "scalar_conv.h"
+#include "strategy/strategy.h"
+
+/* A real-valued key: its section and name, and whether it may be negative.
+ * real_field() gives the field of the same index. */
+typedef struct {
+    const char *section;
+    const char *key;
+    int sign_ok; /* 1: any finite value; 0: must be >= 0 */
+} real_key_t;
+
+static const real_key_t real_keys[] = {
+    {"controller", "period_s", 0},
+    {"closed_loop", "gain_pos_1_s", 0},
+    {"closed_loop", "gain_rot_1_s", 0},
+    {"closed_loop", "error_clamp_m", 0},
+    {"closed_loop", "error_clamp_rad", 0},
+    {"square_solve", "det_min", 0},
+    {"selection", "lookahead_s", 0},
+    {"selection", "fixed_rate_frac", 0},
+    {"selection", "fixed_accel_frac", 0},
+    {"selection", "theta_pre_step_max_rad", 0},
+    {"fcc_oa", "torque_band_nm", 0},
+    {"fcc_oa", "proximity_margin_m", 0},
+    {"fcc_oa", "proximity_band_m", 0},
+    {"fcc_oa", "default_theta_rad", 1},
+    {"sjvem", "velocity_frac", 0},
+    {"sjvem", "velocity_band_frac", 0},
+    {"sjvem", "det_threshold", 0},
+    {"sjvem", "det_band", 0},
+    {"sjvem", "det_weight", 0},
+    {"mjac", "margin_rad", 0},
+    {"mjac", "band_rad", 0},
+    {"ieo", "kinetic_weight", 0},
+    {"explicit", "amplitude_rad", 0},
+    {"explicit", "frequency_hz", 0},
+    {"escape", "w_threshold", 0},
+    {"escape", "w_band", 0},
+    {"escape", "gain", 0},
+    {"escape", "fd_step_rad", 0},
+    {"limits", "velocity_frac", 0},
+    {"limits", "accel_frac", 0},
+    {"limits", "position_margin_rad", 0},
+};
+#define N_REAL_KEYS (int)(sizeof real_keys / sizeof real_keys[0])
+
+static real_t *real_field(redundancy_params_t *p, int k)
+{
+    real_t *const fields[N_REAL_KEYS] = {
+        &p->period_s,
+        &p->gain_pos_1_s,
+        &p->gain_rot_1_s,
+        &p->error_clamp_m,
+        &p->error_clamp_rad,
+        &p->det_min,
+        &p->lookahead_s,
+        &p->fixed_rate_frac,
+        &p->fixed_accel_frac,
+        &p->theta_pre_step_max_rad,
+        &p->torque_band_nm,
+        &p->proximity_margin_m,
+        &p->proximity_band_m,
+        &p->fcc_default_theta_rad,
+        &p->sjvem_velocity_frac,
+        &p->sjvem_velocity_band_frac,
+        &p->sjvem_det_threshold,
+        &p->sjvem_det_band,
+        &p->sjvem_det_weight,
+        &p->mjac_margin_rad,
+        &p->mjac_band_rad,
+        &p->ieo_kinetic_weight,
+        &p->explicit_amplitude_rad,
+        &p->explicit_frequency_hz,
+        &p->escape_w_threshold,
+        &p->escape_w_band,
+        &p->escape_gain,
+        &p->escape_fd_step_rad,
+        &p->limit_velocity_frac,
+        &p->limit_accel_frac,
+        &p->limit_position_margin_rad,
+    };
+    return fields[k];
+}
+
+/* The other keys, handled one by one below (listed for the "given twice" check). */
+static const char *const other_keys[][2] = {
+    {"controller", "scheme"},     {"controller", "fixed_joint"},  {"controller", "task_dim"},
+    {"selection", "candidates"},  {"hierarchy", "mode"},          {"hierarchy", "free_strategy"},
+    {"hierarchy", "default_policy"}, {"fcc_oa", "torque_freeing_max_nm"}, {"escape", "enable"},
+};
+#define N_OTHER_KEYS (int)(sizeof other_keys / sizeof other_keys[0])
+
+static const char *const region_keys[] = {"shape", "policy", "band_m", "min_m", "max_m",
+                                          "az_min_rad", "az_max_rad", "r_min_m", "r_max_m"};
+#define N_REGION_KEYS (int)(sizeof region_keys / sizeof region_keys[0])
+
+typedef struct {
+    cfg_error_t *err;
+    redundancy_params_t *p;
+    unsigned char seen_real[N_REAL_KEYS];
+    unsigned char seen_other[N_OTHER_KEYS];
+    unsigned region_seen[REDUNDANCY_MAX_REGIONS];
+} loader_t;
+
+static int fail(loader_t *L, const char *section, const char *key, const char *msg, const char *value)
+{
+    cfg_error(L->err, section, key, "'%s' %s", value, msg);
+    return 0;
+}
+
+static int strategy_value(loader_t *L, const char *section, const char *key, const char *value, int *out)
+{
+    int i = strategy_find(value);
+    if (i < 0) {
+        return fail(L, section, key, "is not a strategy (fcc_oa sjvem mjac ieo explicit hold escape)", value);
+    }
+    *out = i;
+    return 1;
+}
+
+static int handle_region(loader_t *L, int idx, const char *section, const char *key, const char *value)
+{
+    region_t *r = &L->p->region[idx - 1];
+    int k;
+    for (k = 0; k < N_REGION_KEYS; k++) {
+        if (strcmp(key, region_keys[k]) == 0) {
+            break;
+        }
+    }
+    if (k == N_REGION_KEYS) {
+        cfg_error(L->err, section, key, "unknown key");
+        return 0;
+    }
+    if (L->region_seen[idx - 1] & (1u << k)) {
+        cfg_error(L->err, section, key, "given twice");
+        return 0;
+    }
+    L->region_seen[idx - 1] |= 1u << k;
+    if (idx > L->p->n_regions) {
+        L->p->n_regions = idx;
+    }
+    double v[3];
+    switch (k) {
+    case 0:
+        if (strcmp(value, "box") == 0) {
+            r->shape = REGION_BOX;
+        } else if (strcmp(value, "azimuth") == 0) {
+            r->shape = REGION_AZIMUTH;
+        } else if (strcmp(value, "shell") == 0) {
+            r->shape = REGION_SHELL;
+        } else {
+            return fail(L, section, key, "is not box, azimuth or shell", value);
+        }
+        return 1;
+    case 1:
+        return strategy_value(L, section, key, value, &r->policy);
+    case 3:
+    case 4:
+        if (cfg_parse_vector(value, v, 3) != 0) {
+            return fail(L, section, key, "is not 3 numbers x, y, z", value);
+        }
+        for (int i = 0; i < 3; i++) {
+            (k == 3 ? &r->min_m : &r->max_m)->x[i] = r_from_double(v[i]);
+        }
+        return 1;
+    default:
+        break;
+    }
+    if (cfg_parse_double(value, v) != 0) {
+        return fail(L, section, key, "is not a number", value);
+    }
+    if (k == 2 && v[0] < 0) {
+        return fail(L, section, key, "must be >= 0", value);
+    }
+    real_t x = r_from_double(v[0]);
+    switch (k) {
+    case 2:
+        r->band_m = x;
+        break;
+    case 5:
+        r->az_min_rad = x;
+        break;
+    case 6:
+        r->az_max_rad = x;
+        break;
+    case 7:
+        r->r_min_m = x;
+        break;
+    default:
+        r->r_max_m = x;
+        break;
+    }
+    return 1;
+}
+
+static int handle_other(loader_t *L, int k, const char *section, const char *key, const char *value)
+{
+    redundancy_params_t *p = L->p;
+    long iv;
+    switch (k) {
+    case 0:
+        if (strcmp(value, "open_loop") == 0) {
+            p->scheme = SCHEME_OPEN_LOOP;
+        } else if (strcmp(value, "closed_loop") == 0) {
+            p->scheme = SCHEME_CLOSED_LOOP;
+        } else {
+            return fail(L, section, key, "is not open_loop or closed_loop", value);
+        }
+        return 1;
+    case 1:
+        if (cfg_parse_int(value, &iv) != 0 || iv < 1 || iv > CHAIN_MAX_JOINTS) {
+            return fail(L, section, key, "is not a joint number 1..7", value);
+        }
+        p->fixed_joint = (int)iv;
+        return 1;
+    case 2:
+        if (cfg_parse_int(value, &iv) != 0 || (iv != 3 && iv != 6)) {
+            return fail(L, section, key, "is not 3 or 6", value);
+        }
+        p->task_dim = (int)iv;
+        return 1;
+    case 3:
+        if (cfg_parse_int(value, &iv) != 0 || iv < 3 || iv > REDUNDANCY_MAX_CANDIDATES || iv % 2 == 0) {
+            return fail(L, section, key, "is not an odd integer in 3..15", value);
+        }
+        p->candidates = (int)iv;
+        return 1;
+    case 4:
+        if (strcmp(value, "rule") == 0) {
+            p->mode = HIER_MODE_RULE;
+        } else if (strcmp(value, "geometric") == 0) {
+            p->mode = HIER_MODE_GEOMETRIC;
+        } else {
+            return fail(L, section, key, "is not rule or geometric", value);
+        }
+        return 1;
+    case 5:
+        return strategy_value(L, section, key, value, &p->free_strategy);
+    case 6:
+        return strategy_value(L, section, key, value, &p->default_policy);
+    case 7: {
+        double t[CHAIN_MAX_JOINTS];
+        int n = cfg_parse_list(value, t, CHAIN_MAX_JOINTS);
+        if (n < 1) {
+            return fail(L, section, key, "is not a list of 1..7 numbers", value);
+        }
+        for (int i = 0; i < CHAIN_MAX_JOINTS; i++) {
+            double x = n == 1 ? t[0] : (i < n ? t[i] : t[n - 1]);
+            if (!(x > 0)) {
+                return fail(L, section, key, "must be > 0", value);
+            }
+            p->torque_freeing_max_nm[i] = r_from_double(x);
+        }
+        return 1;
+    }
+    default: {
+        bool b;
+        if (cfg_parse_bool(value, &b) != 0) {
+            return fail(L, section, key, "is not a boolean", value);
+        }
+        p->escape_enable = b;
+        return 1;
+    }
+    }
+}
+
+static bool known_section(const char *section)
+{
+    static const char *const secs[] = {"controller", "closed_loop", "square_solve", "selection", "hierarchy", "fcc_oa",
+                                       "sjvem",      "mjac",        "ieo",          "explicit",  "escape",    "limits"};
+    for (unsigned i = 0; i < sizeof secs / sizeof secs[0]; i++) {
+        if (strcmp(section, secs[i]) == 0) {
+            return true;
+        }
+    }
+    return false;
+}
+
+static int handler(void *user, const char *section, const char *key, const char *value)
+{
+    loader_t *L = user;
+    if (L->err->failed) {
+        return 1;
+    }
+    int ridx = cfg_section_index(section, "region", REDUNDANCY_MAX_REGIONS);
+    if (ridx > 0) {
+        return handle_region(L, ridx, section, key, value);
+    }
+    if (!known_section(section)) {
+        cfg_error(L->err, section, key, "unknown section");
+        return 0;
+    }
+    for (int k = 0; k < N_REAL_KEYS; k++) {
+        if (strcmp(section, real_keys[k].section) == 0 && strcmp(key, real_keys[k].key) == 0) {
+            if (L->seen_real[k]) {
+                cfg_error(L->err, section, key, "given twice");
+                return 0;
+            }
+            L->seen_real[k] = 1;
+            double v;
+            if (cfg_parse_double(value, &v) != 0) {
+                return fail(L, section, key, "is not a number", value);
+            }
+            if (!real_keys[k].sign_ok && v < 0) {
+                return fail(L, section, key, "must be >= 0", value);
+            }
+            *real_field(L->p, k) = r_from_double(v);
+            return 1;
+        }
+    }
+    for (int k = 0; k < N_OTHER_KEYS; k++) {
+        if (strcmp(section, other_keys[k][0]) == 0 && strcmp(key, other_keys[k][1]) == 0) {
+            if (L->seen_other[k]) {
+                cfg_error(L->err, section, key, "given twice");
+                return 0;
+            }
+            L->seen_other[k] = 1;
+            return handle_other(L, k, section, key, value);
+        }
+    }
+    cfg_error(L->err, section, key, "unknown key");
+    return 0;
+}
+
+/* Regions must be numbered 1..n without gaps, and name a shape, a policy and the shape's bounds. */
+static int check_regions(loader_t *L)
+{
+    static const char *const need[] = {"min_m, max_m", "az_min_rad, az_max_rad", "r_min_m, r_max_m"};
+    static const unsigned need_mask[] = {(1u << 3) | (1u << 4), (1u << 5) | (1u << 6), (1u << 7) | (1u << 8)};
+    for (int r = 0; r < L->p->n_regions; r++) {
+        char sec[32];
+        snprintf(sec, sizeof sec, "region%d", r + 1);
+        unsigned s = L->region_seen[r];
+        if (s == 0) {
+            cfg_error(L->err, sec, "", "missing (regions are numbered 1..n without gaps)");
+            return -1;
+        }
+        if (!(s & 1u) || !(s & 2u)) {
+            cfg_error(L->err, sec, (s & 1u) ? "policy" : "shape", "missing");
+            return -1;
+        }
+        int shape = (int)L->p->region[r].shape;
+        if ((s & need_mask[shape]) != need_mask[shape]) {
+            cfg_error(L->err, sec, need[shape], "missing for this shape");
+            return -1;
+        }
+    }
+    return 0;
+}
+
+static int load(const char *text, const char *path, redundancy_params_t *p, char *err, size_t errlen)
+{
+    loader_t L;
+    cfg_error_t e;
+    memset(&L, 0, sizeof L);
+    redundancy_params_default(p);
+    p->n_regions = 0;
+    for (int r = 0; r < REDUNDANCY_MAX_REGIONS; r++) {
+        memset(&p->region[r], 0, sizeof p->region[r]);
+        p->region[r].policy = strategy_find("hold");
+    }
+    cfg_error_init(&e, path, err, errlen);
+    L.err = &e;
+    L.p = p;
+    int ret = text != NULL ? ini_parse_string(text, handler, &L) : ini_parse(path, handler, &L);
+    if (cfg_error_finish(&e, ret) != 0) {
+        return -1;
+    }
+    if (check_regions(&L) != 0) {
+        return cfg_error_finish(&e, 0);
+    }
+    return 0;
+}
+
+int controller_config_load(const char *path, redundancy_params_t *p, char *err, size_t errlen)
+{
+    return load(NULL, path, p, err, errlen);
+}
+
+int controller_config_parse_string(const char *text, const char *name, redundancy_params_t *p, char *err,
+                                   size_t errlen)
+{
+    return load(text, name, p, err, errlen);
+}

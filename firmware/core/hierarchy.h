@@ -1,0 +1,121 @@
+/*
+ * hierarchy.h - which strategy chooses θ_pre, and the real-time search that
+ * turns the chosen strategies into the pseudo-fixed joint's rate
+ * (Lau & Wai 2002 §3, Figs. 4-5; Jeong & Lee 2022 for the escape term).
+ *
+ * Rule mode (the paper's if-then-else, with MJAC and the escapable-singularity
+ * avoidance in the prevention tier; the order inside that tier is ours, see
+ * docs/redundancy.md):
+ *     if   |τ_ext,i| > T_freeing,i (any i)  or  d_obstacle < margin  → FCC/OA
+ *     elif |det J_sq| < det_threshold                               → S/JVEM
+ *     elif a joint is closer than mjac_margin to a limit            → MJAC
+ *     elif max |q̇_i|/q̇max_i > θ̇_s (fixed joint's rate held)       → S/JVEM
+ *     elif w < escape_threshold and the singularity is escapable    → escape
+ *     else                                                          → free strategy (IEO)
+ * Geometric mode (Fig. 5): the tool point's workspace region picks the policy
+ * (regions in config, in priority order; default policy outside them); the
+ * incident handler still overrides.
+ *
+ * Fuzzy transitions: every comparison above is replaced by a membership
+ *     μ(x) = smoothstep(clamp((x − threshold)/band + 1/2, 0, 1))
+ * (0 a half band before the threshold, 1/2 on it, 1 a half band past it;
+ * band 0 gives the crisp rule). Each line of the rule takes its membership
+ * of the weight the lines above leave: w_FCC = μ_inc, w_SJ = (1 − μ_inc)·μ_det,
+ * w_MJAC = (1 − μ_inc)(1 − μ_det)·μ_limit, ..., the free strategy the rest;
+ * region weights likewise, in priority order. The weights sum to 1. The crisp
+ * rule that fires is reported too.
+ *
+ * Search: the fixed joint's rate is confined to the window reachable in one
+ * period, [θ̇_prev − a·Δt, θ̇_prev + a·Δt] ∩ [−v, v] ∩ braking-to-limit bounds
+ * (a, v: fixed_accel_frac·qdd_max, fixed_rate_frac·qd_max, v also
+ * <= theta_pre_step_max_rad/Δt). `candidates` evenly spaced rates of it are
+ * evaluated (one square solve each, plus one kinematics pass at the
+ * look-ahead when an active strategy needs it); each active strategy takes
+ * its argmin refined by a parabola through its best three; the result is the
+ * weight-blended rate, so θ_pre = θ_k + θ̇·Δt moves by at most v·Δt per cycle
+ * and its rate by at most a·Δt, whatever the weights do.
+ */
+#ifndef ARM_HIERARCHY_H
+#define ARM_HIERARCHY_H
+
+#include "singularity.h"
+#include "strategy/strategy.h"
+
+typedef enum {
+    HIER_OK = 0,
+    HIER_ERR_BAD_INPUT,  /* NULL pointer or inconsistent context */
+    HIER_ERR_NO_CANDIDATE, /* every candidate's square solve failed */
+} hierarchy_error_t;
+
+/** The crisp rule that fired this cycle (for telemetry). */
+typedef enum {
+    HIER_RULE_FREE = 0,
+    HIER_RULE_FCC_TORQUE,
+    HIER_RULE_FCC_PROXIMITY,
+    HIER_RULE_SJVEM_VELOCITY,
+    HIER_RULE_SJVEM_DET,
+    HIER_RULE_MJAC_LIMIT,
+    HIER_RULE_ESCAPE,
+    HIER_RULE_REGION,
+    HIER_RULE_DEFAULT_POLICY,
+} hierarchy_rule_t;
+
+/** Memory kept between cycles (caller-owned). */
+typedef struct {
+    strategy_state_t s[STRATEGY_MAX];
+    int idx_fcc_oa;
+    int idx_sjvem;
+    int idx_mjac;
+    int idx_escape;
+} hierarchy_state_t;
+
+/** One cycle's decision, and the values it compared. */
+typedef struct {
+    hierarchy_rule_t rule;
+    int active;                   /* strategy with the largest weight */
+    int region;                   /* geometric: region of largest membership, -1 none */
+    real_t weight[STRATEGY_MAX];  /* blend weights, Σ = 1 */
+    real_t proposal[STRATEGY_MAX]; /* each weighted strategy's rate (rad/s) */
+    real_t mu_incident;
+    real_t mu_prevention;
+    /* compared values (and what they were compared with: see params) */
+    real_t torque_ratio;          /* max_i |τ_ext,i| / T_freeing,i (compared with 1) */
+    real_t proximity_min_m;       /* smallest distance (compared with proximity_margin_m); large if none */
+    real_t velocity_ratio;        /* max_i |q̇_i|/q̇max_i with the rate unchanged (vs sjvem_velocity_frac) */
+    real_t det_square;            /* |det J_sq| (vs sjvem_det_threshold) */
+    real_t limit_margin_rad;      /* smallest distance of a joint to its limit (vs mjac_margin_rad) */
+    real_t manipulability;        /* w (vs escape_w_threshold) */
+    sing_class_t sing_class;
+    /* search */
+    real_t window_lo_rad_s;
+    real_t window_hi_rad_s;
+    int solves;                   /* square solves this cycle (candidates + the nominal one) */
+    int kinematics_passes;        /* look-ahead / finite-difference kinematics passes */
+    real_t theta_rate_rad_s;      /* the chosen rate of the fixed joint */
+} hierarchy_result_t;
+
+/** Resets the memory and looks up the paper's strategies in the table. */
+void hierarchy_reset(hierarchy_state_t *st);
+
+/** Fuzzy membership of x against threshold with a band (see above), in [0, 1]. */
+real_t hierarchy_membership(real_t x, real_t threshold, real_t band);
+
+/**
+ * Signed distance (m) of point p (base frame) to region r's border, > 0
+ * inside; shoulder = origin used by the azimuth and shell shapes.
+ */
+real_t hierarchy_region_distance(const region_t *r, vec3_t p, vec3_t shoulder);
+
+/**
+ * One cycle: weights, the candidate search and the blended rate of the
+ * fixed joint (out->theta_rate_rad_s). ctx must be complete (strategy.h).
+ */
+hierarchy_error_t hierarchy_select(const strategy_ctx_t *ctx, hierarchy_state_t *st, hierarchy_result_t *out);
+
+/** A short name of a rule ("free", "fcc_torque", ...). */
+const char *hierarchy_rule_name(hierarchy_rule_t r);
+
+/** A constant English text for an error code. */
+const char *hierarchy_strerror(hierarchy_error_t e);
+
+#endif

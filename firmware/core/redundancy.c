@@ -1,0 +1,471 @@
+#include <stddef.h>
+
+#include "redundancy.h"
+
+/* Joint rates under this (rad/s) do not constrain the path scaling. */
+#define RED_TINY_RATE R(1e-6)
+
+const char *redundancy_strerror(redundancy_error_t e)
+{
+    switch (e) {
+    case RED_OK:
+        return "ok";
+    case RED_ERR_BAD_INPUT:
+        return "bad input or parameters inconsistent with the model";
+    case RED_ERR_KINEMATICS:
+        return "kinematics failed";
+    case RED_ERR_SINGULAR:
+        return "square Jacobian singular (safe stop)";
+    case RED_ERR_NO_CANDIDATE:
+        return "no solvable candidate for the fixed joint (safe stop)";
+    }
+    return "unknown redundancy error";
+}
+
+void redundancy_params_default(redundancy_params_t *p)
+{
+    p->period_s = R(0.002);
+    p->scheme = SCHEME_CLOSED_LOOP;
+    p->fixed_joint = 3;
+    p->task_dim = 6;
+    p->gain_pos_1_s = R(50.0);
+    p->gain_rot_1_s = R(50.0);
+    p->error_clamp_m = R(0.01);
+    p->error_clamp_rad = R(0.05);
+    p->det_min = R(1e-5);
+    p->candidates = 7;
+    p->lookahead_s = R(0.2);
+    p->fixed_rate_frac = R(0.5);
+    p->fixed_accel_frac = R(0.5);
+    p->theta_pre_step_max_rad = R(0.004);
+    p->mode = HIER_MODE_RULE;
+    p->free_strategy = strategy_find("ieo");
+    p->default_policy = strategy_find("hold");
+    for (int i = 0; i < CHAIN_MAX_JOINTS; i++) {
+        p->torque_freeing_max_nm[i] = R(3.0);
+    }
+    p->torque_band_nm = R(1.0);
+    p->proximity_margin_m = R(0.05);
+    p->proximity_band_m = R(0.02);
+    p->fcc_default_theta_rad = R_ZERO;
+    p->sjvem_velocity_frac = R(0.7);
+    p->sjvem_velocity_band_frac = R(0.2);
+    p->sjvem_det_threshold = R(0.02);
+    p->sjvem_det_band = R(0.01);
+    p->sjvem_det_weight = R(10.0);
+    p->mjac_margin_rad = R(0.3);
+    p->mjac_band_rad = R(0.2);
+    p->ieo_kinetic_weight = R(20.0);
+    p->explicit_amplitude_rad = R(0.3);
+    p->explicit_frequency_hz = R(0.25);
+    p->escape_enable = true;
+    p->escape_w_threshold = R(0.005);
+    p->escape_w_band = R(0.004);
+    p->escape_gain = R(50.0);
+    p->escape_fd_step_rad = R(0.01);
+    p->limit_velocity_frac = R(1.0);
+    p->limit_accel_frac = R(1.0);
+    p->limit_position_margin_rad = R(0.02);
+    p->n_regions = 0;
+}
+
+static bool pos(real_t x) { return r_isfinite(x) && r_gt(x, R_ZERO); }
+static bool nonneg(real_t x) { return r_isfinite(x) && r_ge(x, R_ZERO); }
+static bool frac(real_t x) { return pos(x) && r_le(x, R_ONE); }
+static bool strat_ok(int i) { return i >= 0 && i < strategy_count && i < STRATEGY_MAX; }
+
+redundancy_error_t redundancy_params_check(const chain_model_t *m, const redundancy_params_t *p)
+{
+    if (m == NULL || p == NULL || m->n_joints < 2 || m->n_joints > CHAIN_MAX_JOINTS) {
+        return RED_ERR_BAD_INPUT;
+    }
+    bool ok = (p->task_dim == 3 || p->task_dim == 6) && m->n_joints == p->task_dim + 1 && p->fixed_joint >= 1 &&
+              p->fixed_joint <= m->n_joints && pos(p->period_s) && nonneg(p->gain_pos_1_s) &&
+              nonneg(p->gain_rot_1_s) && pos(p->error_clamp_m) && pos(p->error_clamp_rad) && nonneg(p->det_min) &&
+              p->candidates >= 3 && p->candidates <= REDUNDANCY_MAX_CANDIDATES && (p->candidates % 2) == 1 &&
+              nonneg(p->lookahead_s) && frac(p->fixed_rate_frac) && frac(p->fixed_accel_frac) &&
+              pos(p->theta_pre_step_max_rad) && strat_ok(p->free_strategy) && strat_ok(p->default_policy) &&
+              nonneg(p->torque_band_nm) && pos(p->proximity_margin_m) && nonneg(p->proximity_band_m) &&
+              r_isfinite(p->fcc_default_theta_rad) && pos(p->sjvem_velocity_frac) &&
+              nonneg(p->sjvem_velocity_band_frac) && pos(p->sjvem_det_threshold) && nonneg(p->sjvem_det_band) &&
+              nonneg(p->sjvem_det_weight) && nonneg(p->mjac_margin_rad) && nonneg(p->mjac_band_rad) &&
+              nonneg(p->ieo_kinetic_weight) && nonneg(p->explicit_amplitude_rad) &&
+              nonneg(p->explicit_frequency_hz) && nonneg(p->escape_w_threshold) && nonneg(p->escape_w_band) &&
+              nonneg(p->escape_gain) && pos(p->escape_fd_step_rad) && frac(p->limit_velocity_frac) &&
+              frac(p->limit_accel_frac) && nonneg(p->limit_position_margin_rad) && p->n_regions >= 0 &&
+              p->n_regions <= REDUNDANCY_MAX_REGIONS && (p->mode == HIER_MODE_RULE || p->mode == HIER_MODE_GEOMETRIC) &&
+              (p->scheme == SCHEME_OPEN_LOOP || p->scheme == SCHEME_CLOSED_LOOP);
+    for (int i = 0; ok && i < m->n_joints; i++) {
+        ok = pos(p->torque_freeing_max_nm[i]);
+    }
+    for (int r = 0; ok && r < p->n_regions; r++) {
+        ok = strat_ok(p->region[r].policy) && nonneg(p->region[r].band_m);
+    }
+    return ok ? RED_OK : RED_ERR_BAD_INPUT;
+}
+
+void redundancy_reset(redundancy_state_t *st, const chain_model_t *m, const real_t *q0)
+{
+    for (int i = 0; i < CHAIN_MAX_JOINTS; i++) {
+        st->q_cmd[i] = (m != NULL && q0 != NULL && i < m->n_joints) ? q0[i] : R_ZERO;
+        st->qd_cmd[i] = R_ZERO;
+    }
+    st->path_time_s = R_ZERO;
+    st->t_s = R_ZERO;
+    st->cycle = 0;
+    hierarchy_reset(&st->hier);
+}
+
+static vec3_t clamp_norm(vec3_t v, real_t max)
+{
+    real_t n = vec3_norm(v);
+    return r_gt(n, max) ? vec3_scale(v, r_div(max, n)) : v;
+}
+
+/* The fallback when singularity_measure refuses: w = sqrt(det(J_t·J_tᵀ)) over the task rows. */
+static void measure_fallback(const kin_state_t *ks, int task_dim, int k, sing_measures_t *ms)
+{
+    mat_t jt;
+    (void)mat_init(&jt, task_dim, ks->n);
+    for (int r = 0; r < task_dim; r++) {
+        for (int c = 0; c < ks->n; c++) {
+            jt.a[r][c] = ks->J.a[r][c];
+        }
+    }
+    ms->task_dim = task_dim;
+    ms->manipulability = r_sqrt(mat_det_aat(&jt));
+    ms->has_decoupled = false;
+    ms->det_jw = R_ZERO;
+    ms->has_upper = false;
+    ms->upper_arm = R_ZERO;
+    ms->wrist = R_ONE;
+    ms->shoulder = R_ONE;
+    ms->sw_distance = R_ZERO;
+    ms->sw_distance_min = R_ZERO;
+    ms->sw_distance_max = R_ZERO;
+    ms->sw_margin = R_ZERO;
+    ms->sw_rate_q4 = R_ONE;
+    ms->fixed_joint = k;
+    ms->det_square = R_ZERO;
+}
+
+typedef struct {
+    real_t alpha;      /* scale of the task part */
+    real_t self_scale; /* scale of the self-motion (1 unless it alone breaks a limit) */
+    int joint;
+    redundancy_limit_t reason;
+    bool accel_violation;
+} scale_t;
+
+/* Intersects [*lo, *hi] with the α-interval where c + α·b lies in [xlo, xhi];
+ * returns false when no α can satisfy it (|b| tiny and c outside). */
+static bool alpha_interval(real_t c, real_t b, real_t xlo, real_t xhi, real_t *lo, real_t *hi)
+{
+    if (r_lt(r_abs(b), RED_TINY_RATE)) {
+        return r_ge(c, xlo) && r_le(c, xhi);
+    }
+    real_t a1 = r_div(r_sub(xlo, c), b);
+    real_t a2 = r_div(r_sub(xhi, c), b);
+    *lo = r_max(*lo, r_min(a1, a2));
+    *hi = r_min(*hi, r_max(a1, a2));
+    return true;
+}
+
+/* The velocity bounds of joint i: [−vneg, vpos] (rad/s), from the velocity
+ * limit and the braking distance to each position limit. */
+static void velocity_bounds(const chain_joint_t *jt, const redundancy_params_t *p, real_t q, real_t *vneg,
+                            real_t *vpos)
+{
+    real_t acc = r_mul(p->limit_accel_frac, jt->qdd_max_rad_s2);
+    real_t vmax = r_mul(p->limit_velocity_frac, jt->qd_max_rad_s);
+    real_t room_hi = r_max(R_ZERO, r_sub(r_sub(jt->q_max_rad, p->limit_position_margin_rad), q));
+    real_t room_lo = r_max(R_ZERO, r_sub(q, r_add(jt->q_min_rad, p->limit_position_margin_rad)));
+    *vpos = r_min(vmax, r_min(r_sqrt(r_mul(r_add(acc, acc), room_hi)), r_div(room_hi, p->period_s)));
+    *vneg = r_min(vmax, r_min(r_sqrt(r_mul(r_add(acc, acc), room_lo)), r_div(room_lo, p->period_s)));
+}
+
+/*
+ * q̇ = c + α·b with c the self-motion (fixed joint's rate) and b the task
+ * part: α is the largest value in [0, 1] keeping every joint inside its
+ * velocity/position bounds and, if possible, its acceleration bounds. When
+ * the self-motion alone breaks a velocity/position bound, α = 0 and the
+ * self-motion is scaled down instead.
+ */
+static scale_t path_scale(const chain_model_t *m, const redundancy_params_t *p, const real_t *q, const real_t *c,
+                          const real_t *b, const real_t *qd_prev)
+{
+    scale_t s = {R_ONE, R_ONE, 0, RED_LIMIT_NONE, false};
+    real_t lo = R_ZERO;
+    real_t hi = R_ONE;
+    bool feasible = true;
+    int n = m->n_joints;
+    /* velocity and position first (they are safety limits) */
+    for (int i = 0; i < n; i++) {
+        real_t vneg;
+        real_t vpos;
+        velocity_bounds(&m->joint[i], p, q[i], &vneg, &vpos);
+        real_t before = hi;
+        feasible = alpha_interval(c[i], b[i], r_neg(vneg), vpos, &lo, &hi) && feasible;
+        if (r_lt(hi, before)) {
+            s.joint = i + 1;
+            real_t vmax = r_mul(p->limit_velocity_frac, m->joint[i].qd_max_rad_s);
+            s.reason = (r_lt(vpos, vmax) || r_lt(vneg, vmax)) ? RED_LIMIT_POSITION : RED_LIMIT_VELOCITY;
+        }
+    }
+    if (!feasible || r_gt(lo, hi)) {
+        /* the self-motion alone is too fast: no task motion, self-motion scaled */
+        s.alpha = R_ZERO;
+        real_t g_lo = R_ZERO;
+        real_t g_hi = R_ONE;
+        real_t zero = R_ZERO;
+        for (int i = 0; i < n; i++) {
+            real_t vneg;
+            real_t vpos;
+            velocity_bounds(&m->joint[i], p, q[i], &vneg, &vpos);
+            (void)alpha_interval(zero, c[i], r_neg(vneg), vpos, &g_lo, &g_hi);
+        }
+        s.self_scale = r_clamp(g_hi, R_ZERO, R_ONE);
+        s.reason = RED_LIMIT_POSITION;
+        s.accel_violation = true;
+        return s;
+    }
+    /* then acceleration, within what velocity/position allow */
+    real_t alo = lo;
+    real_t ahi = hi;
+    int j_acc = 0;
+    bool acc_ok = true;
+    for (int i = 0; i < n; i++) {
+        real_t da = r_mul(r_mul(p->limit_accel_frac, m->joint[i].qdd_max_rad_s2), p->period_s);
+        real_t before = ahi;
+        acc_ok = alpha_interval(c[i], b[i], r_sub(qd_prev[i], da), r_add(qd_prev[i], da), &alo, &ahi) && acc_ok;
+        if (r_lt(ahi, before)) {
+            j_acc = i + 1;
+        }
+    }
+    if (acc_ok && r_le(alo, ahi)) {
+        s.alpha = ahi;
+        if (r_lt(ahi, hi)) {
+            s.joint = j_acc;
+            s.reason = RED_LIMIT_ACCELERATION;
+        }
+    } else {
+        /* braking demanded beyond the acceleration limit: velocity/position win */
+        s.accel_violation = true;
+        s.alpha = r_clamp(alo, lo, hi);
+        s.joint = j_acc;
+        s.reason = RED_LIMIT_ACCELERATION;
+    }
+    s.alpha = r_clamp(s.alpha, R_ZERO, R_ONE);
+    if (s.reason == RED_LIMIT_NONE || r_ge(s.alpha, R_ONE)) {
+        s.joint = r_ge(s.alpha, R_ONE) ? 0 : s.joint;
+        s.reason = r_ge(s.alpha, R_ONE) ? RED_LIMIT_NONE : s.reason;
+    }
+    return s;
+}
+
+static void hold_setpoints(const chain_model_t *m, redundancy_state_t *st, redundancy_setpoint_t *sp)
+{
+    for (int i = 0; i < CHAIN_MAX_JOINTS; i++) {
+        st->qd_cmd[i] = R_ZERO;
+        sp->q[i] = i < m->n_joints ? st->q_cmd[i] : R_ZERO;
+        sp->qd[i] = R_ZERO;
+    }
+}
+
+static redundancy_error_t finish(redundancy_error_t e, redundancy_state_t *st, const redundancy_params_t *p,
+                                 redundancy_telemetry_t *tm)
+{
+    if (tm != NULL) {
+        tm->status = e;
+        tm->cycle = st->cycle;
+        tm->t_s = st->t_s;
+        tm->path_time_s = st->path_time_s;
+    }
+    st->cycle++;
+    st->t_s = r_add(st->t_s, p->period_s);
+    return e;
+}
+
+redundancy_error_t redundancy_step(const chain_model_t *m, const redundancy_params_t *p, const traj_t *traj,
+                                   redundancy_state_t *st, const redundancy_input_t *in, redundancy_setpoint_t *sp,
+                                   redundancy_telemetry_t *tm)
+{
+    if (m == NULL || p == NULL || traj == NULL || st == NULL || sp == NULL ||
+        redundancy_params_check(m, p) != RED_OK) {
+        return RED_ERR_BAD_INPUT;
+    }
+    redundancy_telemetry_t tm_local;
+    if (tm == NULL) {
+        tm = &tm_local;
+    }
+    int n = m->n_joints;
+    int k = p->fixed_joint;
+    real_t dt = p->period_s;
+    tm->path_scale = R_ONE;
+    tm->scale_joint = 0;
+    tm->scale_reason = RED_LIMIT_NONE;
+    tm->accel_violation = false;
+    tm->pos_error_m = R_ZERO;
+    tm->rot_error_rad = R_ZERO;
+
+    traj_sample_t ref;
+    if (traj_sample(traj, st->path_time_s, &ref) != TRAJ_OK) {
+        hold_setpoints(m, st, sp);
+        return finish(RED_ERR_BAD_INPUT, st, p, tm);
+    }
+    if (traj->kind == TRAJ_JOINT) {
+        for (int i = 0; i < CHAIN_MAX_JOINTS; i++) {
+            st->q_cmd[i] = i < n ? ref.q[i] : R_ZERO;
+            st->qd_cmd[i] = i < n ? ref.qd[i] : R_ZERO;
+            sp->q[i] = st->q_cmd[i];
+            sp->qd[i] = st->qd_cmd[i];
+        }
+        st->path_time_s = r_add(st->path_time_s, dt);
+        return finish(RED_OK, st, p, tm);
+    }
+
+    bool closed = p->scheme == SCHEME_CLOSED_LOOP && in != NULL && in->q_meas != NULL;
+    const real_t *q_base = closed ? in->q_meas : st->q_cmd;
+    kin_state_t ks;
+    if (kinematics_compute(m, q_base, KIN_REF_TOOL, &ks) != KIN_OK) {
+        hold_setpoints(m, st, sp);
+        return finish(closed ? RED_ERR_BAD_INPUT : RED_ERR_KINEMATICS, st, p, tm);
+    }
+
+    /* ---- the twist to follow ---- */
+    real_t v[6];
+    vec3_t ep = vec3_sub(ref.pose.p, ks.tool.p);
+    vec3_t er = p->task_dim == 6 ? rot_error(&ref.pose.R, &ks.tool.R) : vec3_zero();
+    tm->pos_error_m = vec3_norm(ep);
+    tm->rot_error_rad = vec3_norm(er);
+    vec3_t lin = ref.v_m_s;
+    vec3_t ang = ref.w_rad_s;
+    if (p->scheme == SCHEME_CLOSED_LOOP) {
+        lin = vec3_mac(clamp_norm(ep, p->error_clamp_m), p->gain_pos_1_s, lin);
+        ang = vec3_mac(clamp_norm(er, p->error_clamp_rad), p->gain_rot_1_s, ang);
+    }
+    for (int r = 0; r < 3; r++) {
+        v[r] = lin.x[r];
+        v[r + 3] = ang.x[r];
+    }
+
+    sq_factor_t f;
+    sq_status_t sqs = square_jacobian_factor(&ks.J, p->task_dim, k, p->det_min, &f);
+    tm->det_square = f.det;
+    sing_measures_t ms;
+    if (singularity_measure(m, &ks, k, &ms) != SING_OK) {
+        measure_fallback(&ks, p->task_dim, k, &ms);
+    }
+    tm->manipulability = ms.manipulability;
+    if (sqs != SQ_OK) {
+        hold_setpoints(m, st, sp);
+        tm->theta_pre_rad = st->q_cmd[k - 1];
+        tm->theta_pre_rate_rad_s = R_ZERO;
+        return finish(sqs == SQ_SINGULAR ? RED_ERR_SINGULAR : RED_ERR_BAD_INPUT, st, p, tm);
+    }
+
+    /* ---- θ_pre: the hierarchy's rate for the fixed joint ---- */
+    strategy_ctx_t ctx;
+    ctx.model = m;
+    ctx.params = p;
+    ctx.n = n;
+    ctx.k = k;
+    ctx.ks = &ks;
+    ctx.sq = &f;
+    ctx.sing = &ms;
+    ctx.v = v;
+    ctx.q = q_base;
+    ctx.qd_prev = st->qd_cmd;
+    ctx.tau_ext_nm = in != NULL ? in->tau_ext_nm : NULL;
+    ctx.prox = in != NULL ? in->prox : NULL;
+    ctx.n_prox = in != NULL ? in->n_prox : 0;
+    ctx.t_s = st->t_s;
+    ctx.dt_s = dt;
+    ctx.lookahead_s = p->lookahead_s;
+    hierarchy_error_t he = hierarchy_select(&ctx, &st->hier, &tm->hier);
+    tm->sing_class = tm->hier.sing_class;
+    if (he != HIER_OK) {
+        hold_setpoints(m, st, sp);
+        tm->theta_pre_rad = st->q_cmd[k - 1];
+        tm->theta_pre_rate_rad_s = R_ZERO;
+        return finish(he == HIER_ERR_NO_CANDIDATE ? RED_ERR_NO_CANDIDATE : RED_ERR_BAD_INPUT, st, p, tm);
+    }
+
+    /* ---- the rest from the square solve, then the path scaling ----
+     * q̇ = b + c: b = the task part (V with the fixed joint still), c = the
+     * self-motion of the fixed joint's rate (V = 0). Only b is scaled by α,
+     * so slowing the path never slows the self-motion the hierarchy chose. */
+    real_t b[CHAIN_MAX_JOINTS];
+    real_t c[CHAIN_MAX_JOINTS];
+    real_t zero6[6] = {R_ZERO, R_ZERO, R_ZERO, R_ZERO, R_ZERO, R_ZERO};
+    if (square_jacobian_solve_factored(&f, R_ZERO, v, b) != SQ_OK ||
+        square_jacobian_solve_factored(&f, tm->hier.theta_rate_rad_s, zero6, c) != SQ_OK) {
+        hold_setpoints(m, st, sp);
+        return finish(RED_ERR_SINGULAR, st, p, tm);
+    }
+    tm->hier.solves += 2;
+    scale_t sc = path_scale(m, p, st->q_cmd, c, b, st->qd_cmd);
+    tm->path_scale = sc.alpha;
+    tm->scale_joint = sc.joint;
+    tm->scale_reason = sc.reason;
+    tm->accel_violation = sc.accel_violation;
+    for (int i = 0; i < CHAIN_MAX_JOINTS; i++) {
+        if (i < n) {
+            st->qd_cmd[i] = r_add(r_mul(sc.alpha, b[i]), r_mul(sc.self_scale, c[i]));
+            st->q_cmd[i] = r_mac(st->qd_cmd[i], dt, st->q_cmd[i]);
+        } else {
+            st->qd_cmd[i] = R_ZERO;
+        }
+        sp->q[i] = st->q_cmd[i];
+        sp->qd[i] = st->qd_cmd[i];
+    }
+    tm->theta_pre_rad = st->q_cmd[k - 1];
+    tm->theta_pre_rate_rad_s = st->qd_cmd[k - 1];
+    st->path_time_s = r_mac(sc.alpha, dt, st->path_time_s);
+    return finish(RED_OK, st, p, tm);
+}
+
+redundancy_error_t redundancy_solve_pose(const chain_model_t *m, int task_dim, int fixed_joint, const frame_t *target,
+                                         const real_t *q_seed, int max_iter, real_t tol_m, real_t tol_rad,
+                                         real_t *q_out)
+{
+    if (m == NULL || target == NULL || q_seed == NULL || q_out == NULL || (task_dim != 3 && task_dim != 6) ||
+        m->n_joints != task_dim + 1 || fixed_joint < 1 || fixed_joint > m->n_joints) {
+        return RED_ERR_BAD_INPUT;
+    }
+    real_t q[CHAIN_MAX_JOINTS];
+    for (int i = 0; i < m->n_joints; i++) {
+        q[i] = q_seed[i];
+    }
+    redundancy_error_t res = RED_ERR_NO_CANDIDATE;
+    for (int it = 0; it <= max_iter; it++) {
+        kin_state_t ks;
+        if (kinematics_compute(m, q, KIN_REF_TOOL, &ks) != KIN_OK) {
+            return RED_ERR_KINEMATICS;
+        }
+        vec3_t ep = vec3_sub(target->p, ks.tool.p);
+        vec3_t er = task_dim == 6 ? rot_error(&target->R, &ks.tool.R) : vec3_zero();
+        if (r_le(vec3_norm(ep), tol_m) && r_le(vec3_norm(er), tol_rad)) {
+            res = RED_OK;
+            break;
+        }
+        if (it == max_iter) {
+            break;
+        }
+        /* bounded steps (0.1 m, 0.3 rad) keep Newton inside its basin */
+        ep = clamp_norm(ep, R(0.1));
+        er = clamp_norm(er, R(0.3));
+        real_t v[6] = {ep.x[0], ep.x[1], ep.x[2], er.x[0], er.x[1], er.x[2]};
+        real_t dq[CHAIN_MAX_JOINTS];
+        if (square_jacobian_solve(&ks.J, task_dim, fixed_joint, R_ZERO, v, R(1e-9), dq, NULL) != SQ_OK) {
+            return RED_ERR_SINGULAR;
+        }
+        for (int i = 0; i < m->n_joints; i++) {
+            q[i] = r_add(q[i], dq[i]);
+        }
+    }
+    for (int i = 0; i < m->n_joints; i++) {
+        q_out[i] = q[i];
+    }
+    return res;
+}

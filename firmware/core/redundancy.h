@@ -1,0 +1,133 @@
+/*
+ * redundancy.h - one control cycle of the fixed-joint redundancy resolution
+ * (Lau & Wai 2002 §3, Figs. 2-3): trajectory sample → hierarchy picks the
+ * pseudo-fixed joint's rate (θ_pre = θ_k + θ̇_k·Δt) → square solve of the
+ * rest → limits as path scaling → joint position and velocity set-points.
+ *
+ * Schemes (params->scheme):
+ *   open loop (Fig. 2):   V = V_d(τ)
+ *   closed loop (Fig. 3): V = V_d(τ) + [K_p·e_p ; K_r·e_r],
+ *       e_p = p_d(τ) − p(q_meas), e_r = log(R_d·R(q_meas)ᵀ)   (base frame,
+ *       each clamped to error_clamp_*), and the Jacobian is taken at q_meas.
+ * In both, q̇ = [J_sq⁻¹(V − J_k·θ̇_k) ; θ̇_k], split by linearity into the
+ * task part b (θ̇_k = 0) and the self-motion c (V = 0); the set-points
+ * integrate the previous command: q̇_cmd = α·b + c, q(k+1) = q(k) + q̇_cmd·Δt,
+ * and the path time advances by α·Δt (so a slowed motion stays on its path).
+ *
+ * Limits as constraints (Drake's J·v = α·V, α ∈ [0, 1], not per-joint
+ * clamping): α is the largest value in [0, 1] with, for every joint i,
+ *   −v⁻_i <= c_i + α·b_i <= v⁺_i, v^±_i = min(limit_velocity_frac·q̇max_i,
+ *       sqrt(2·a_i·room^±_i), room^±_i/Δt), room^± the distance to the limit
+ *       (minus limit_position_margin_rad) in that direction, so a joint can
+ *       always brake in time;
+ *   then, within that, |c_i + α·b_i − q̇_cmd,i(k−1)| <= a_i·Δt,
+ *       a_i = limit_accel_frac·q̈max_i; when no α meets the acceleration
+ *       bounds, velocity and position win and accel_violation is set.
+ * If the self-motion alone breaks a velocity/position bound, α = 0 and the
+ * self-motion is scaled down instead. The self-motion is not slowed with the
+ * path: the hierarchy's choice (e.g. leaving a joint limit) stays effective
+ * while the path waits.
+ *
+ * Units: rad, rad/s, m, m/s, s; frames as kinematics.h (base frame).
+ */
+#ifndef ARM_REDUNDANCY_H
+#define ARM_REDUNDANCY_H
+
+#include <stdint.h>
+
+#include "hierarchy.h"
+#include "redundancy_params.h"
+#include "trajectory.h"
+
+typedef enum {
+    RED_OK = 0,
+    RED_ERR_BAD_INPUT,   /* NULL pointer, non-finite measurement, or params inconsistent with the model */
+    RED_ERR_KINEMATICS,  /* FK/Jacobian failed (non-finite joints) */
+    RED_ERR_SINGULAR,    /* the square Jacobian is singular: safe stop (set-points held, q̇ = 0) */
+    RED_ERR_NO_CANDIDATE, /* the hierarchy found no solvable candidate: safe stop */
+} redundancy_error_t;
+
+/** Which constraint set α this cycle. */
+typedef enum {
+    RED_LIMIT_NONE = 0,
+    RED_LIMIT_VELOCITY,
+    RED_LIMIT_POSITION,
+    RED_LIMIT_ACCELERATION,
+} redundancy_limit_t;
+
+/** Memory between cycles (caller-owned; redundancy_reset() before the first step). */
+typedef struct {
+    real_t q_cmd[CHAIN_MAX_JOINTS];  /* last position set-points (rad) */
+    real_t qd_cmd[CHAIN_MAX_JOINTS]; /* last velocity set-points (rad/s) */
+    real_t path_time_s;              /* τ: time along the trajectory */
+    real_t t_s;                      /* controller time since reset */
+    uint32_t cycle;
+    hierarchy_state_t hier;
+} redundancy_state_t;
+
+/** This cycle's measurements (all optional except as the scheme needs). */
+typedef struct {
+    const real_t *q_meas;     /* measured joints (rad); needed by the closed loop (NULL: use the command) */
+    const real_t *tau_ext_nm; /* external torque estimate (measured − expected), or NULL */
+    const proximity_t *prox;  /* link–obstacle proximities, or NULL */
+    int n_prox;
+} redundancy_input_t;
+
+/** The joint servo's set-points. */
+typedef struct {
+    real_t q[CHAIN_MAX_JOINTS];  /* rad */
+    real_t qd[CHAIN_MAX_JOINTS]; /* rad/s */
+} redundancy_setpoint_t;
+
+/** Per-cycle telemetry (a plain struct the app publishes). */
+typedef struct {
+    uint32_t cycle;
+    real_t t_s;
+    real_t path_time_s;
+    redundancy_error_t status;
+    hierarchy_result_t hier;     /* rule fired, weights, compared values, candidates, window */
+    real_t theta_pre_rad;        /* the fixed joint's next set-point */
+    real_t theta_pre_rate_rad_s;
+    real_t det_square;           /* det J_sq (signed, task units) */
+    real_t manipulability;       /* w of the full task Jacobian */
+    sing_class_t sing_class;
+    real_t path_scale;           /* α */
+    int scale_joint;             /* 1-based joint that set α (0 = none) */
+    redundancy_limit_t scale_reason;
+    bool accel_violation;
+    real_t pos_error_m;          /* |p_d − p| at the start of the cycle */
+    real_t rot_error_rad;
+} redundancy_telemetry_t;
+
+/** Checks params against the model (joint counts, ranges, positive gains). RED_OK or RED_ERR_BAD_INPUT. */
+redundancy_error_t redundancy_params_check(const chain_model_t *m, const redundancy_params_t *p);
+
+/** Starts from joint positions q0 (rad) at rest, path time 0. */
+void redundancy_reset(redundancy_state_t *st, const chain_model_t *m, const real_t *q0);
+
+/**
+ * One control cycle against the Cartesian trajectory traj (TRAJ_LINE or
+ * TRAJ_HOLD; a TRAJ_JOINT move is passed through as set-points). Writes the
+ * set-points sp and, if tm is not NULL, the telemetry. On RED_ERR_SINGULAR /
+ * RED_ERR_NO_CANDIDATE the set-points hold the last position with q̇ = 0.
+ */
+redundancy_error_t redundancy_step(const chain_model_t *m, const redundancy_params_t *p, const traj_t *traj,
+                                   redundancy_state_t *st, const redundancy_input_t *in, redundancy_setpoint_t *sp,
+                                   redundancy_telemetry_t *tm);
+
+/**
+ * Newton iterations with the fixed joint held at q_seed's value: moves the
+ * other joints until the tool reaches target (position, and orientation when
+ * task_dim == 6) within tol_m / tol_rad, at most max_iter iterations
+ * (bounded). q_out may alias q_seed. Returns RED_OK when converged,
+ * RED_ERR_SINGULAR if the square Jacobian is singular on the way, or
+ * RED_ERR_NO_CANDIDATE when not converged.
+ */
+redundancy_error_t redundancy_solve_pose(const chain_model_t *m, int task_dim, int fixed_joint, const frame_t *target,
+                                         const real_t *q_seed, int max_iter, real_t tol_m, real_t tol_rad,
+                                         real_t *q_out);
+
+/** A constant English text for an error code. */
+const char *redundancy_strerror(redundancy_error_t e);
+
+#endif

@@ -1,0 +1,23 @@
+/*
+ * Hold - Lau & Wai §4 Policy 1, "no explicit optimisation": the redundant
+ * joint is held, i.e. its rate is brought to zero (within the acceleration
+ * limit, so entering the policy never jumps).
+ * cost = (θ̇_k / q̇max_k)²  (dimensionless).
+ */
+#include <stddef.h>
+
+#include "strategy.h"
+
+static real_t hold_cost(const strategy_state_t *s, const strategy_ctx_t *ctx, const strategy_candidate_t *c)
+{
+    (void)s;
+    return r_sq(r_div(c->rate, ctx->model->joint[ctx->k - 1].qd_max_rad_s));
+}
+
+const strategy_t strategy_hold = {
+    .name = "hold",
+    .needs = 0,
+    .init = NULL,
+    .prepare = NULL,
+    .cost = hold_cost,
+};

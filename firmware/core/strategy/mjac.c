@@ -1,0 +1,40 @@
+/*
+ * MJAC - mid-range joint angle control (Lau & Wai §3, 3), prevention tier.
+ *
+ * Liégeois' cost on the look-ahead configuration, normalised so that a
+ * joint at a limit contributes 1:
+ *     cost = Σ_i ((q_h,i − q̄_i) / ((q_max,i − q_min,i)/2))²,  q̄_i the mid-range
+ * (dimensionless; Liégeois' (1/2n)Σ((q − q̄)/(q_max − q_min))² times 8n, the
+ * same minimiser with better fixed-point resolution), plus a steep term for
+ * the joints already inside the MJAC margin of a limit,
+ *     + 20·Σ_i max(0, |x_i| − x_on,i)²,  x_on,i = 1 − mjac_margin_rad / half-range_i,
+ * so that one joint at its limit is not traded against the quadratic pull of
+ * all the others (which otherwise balances at a standstill on the limit).
+ */
+#include <stddef.h>
+
+#include "strategy.h"
+
+static real_t mjac_cost(const strategy_state_t *s, const strategy_ctx_t *ctx, const strategy_candidate_t *c)
+{
+    (void)s;
+    const chain_model_t *m = ctx->model;
+    real_t cost = R_ZERO;
+    for (int i = 0; i < ctx->n; i++) {
+        real_t mid = r_mul(R(0.5), r_add(m->joint[i].q_max_rad, m->joint[i].q_min_rad));
+        real_t half = r_mul(R(0.5), r_sub(m->joint[i].q_max_rad, m->joint[i].q_min_rad));
+        real_t x = r_div(r_sub(c->q_h[i], mid), half);
+        real_t x_on = r_sub(R_ONE, r_div(ctx->params->mjac_margin_rad, half));
+        real_t over = r_max(R_ZERO, r_sub(r_abs(x), x_on));
+        cost = r_add(cost, r_add(r_sq(x), r_mul(R(20.0), r_sq(over))));
+    }
+    return cost;
+}
+
+const strategy_t strategy_mjac = {
+    .name = "mjac",
+    .needs = 0,
+    .init = NULL,
+    .prepare = NULL,
+    .cost = mjac_cost,
+};
