@@ -148,9 +148,6 @@ CM_SCALAR_cortex-m4f := float
 CM_BOARD_cortex-m3 := mps2-an385
 CM_BOARD_cortex-m4f := mps2-an386
 CM_OPT := -O2 -g -ffunction-sections -fdata-sections
-# arm-none-eabi uses short enums (AAPCS): "(int)e < 0" range checks on an enum
-# are then always false. Harmless, reported as a warning, not fatal.
-CM_OPT += -Wno-error=type-limits
 CM_INCLUDES := -Ifirmware/core -Ifirmware/target/cortex-m -Itests/target
 CM_LDFLAGS := --specs=rdimon.specs -Wl,--section-start=.vectors=0 -Wl,-u,startup_vectors -Wl,--gc-sections
 CM_CORE_SRCS = $(LIB_SRCS_armcore)

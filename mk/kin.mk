@@ -24,7 +24,7 @@ NOFLOAT_OBJS := $(patsubst %.c,$(NOFLOAT_DIR)/%.o,$(NOFLOAT_SRCS))
 
 $(NOFLOAT_DIR)/%.o: %.c | deps $(GEN_STAMPS)
 	@mkdir -p $(@D)
-	$(NOFLOAT_CC) -mcpu=cortex-m3 -mthumb -DREAL_FIXED -O2 $(CSTD) $(filter-out -Werror,$(WARN)) $(CORE_WARN) -ffreestanding \
+	$(NOFLOAT_CC) -mcpu=cortex-m3 -mthumb -DREAL_FIXED -O2 $(CSTD) $(WARN) $(CORE_WARN) -ffreestanding \
 		$(INCLUDES) -MMD -MP -c $< -o $@
 -include $(NOFLOAT_OBJS:.o=.d)
 

@@ -218,7 +218,7 @@ int puck_prop_from_code(puck_table_t t, int code)
 
 const char *puck_prop_name(puck_prop_t prop)
 {
-    if ((int)prop < 0 || prop >= PUCK_P_COUNT) {
+    if ((unsigned)prop >= (unsigned)PUCK_P_COUNT) {
         return "?";
     }
     return puck_prop_names[prop];

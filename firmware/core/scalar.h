@@ -253,8 +253,8 @@ static inline void r_sincos(real_t a, real_t *s, real_t *c)
     int64_t x = R_CORDIC_K_Q30_;
     int64_t y = 0;
     for (int i = 0; i < R_CORDIC_N_; i++) {
-        int64_t xs = x / ((int64_t)1 << i);
-        int64_t ys = y / ((int64_t)1 << i);
+        int64_t xs = x >> i; /* arithmetic shift (gcc/clang): no 64-bit division on the M3 */
+        int64_t ys = y >> i;
         if (z >= 0) {
             x -= ys;
             y += xs;
@@ -314,8 +314,8 @@ static inline real_t r_atan2(real_t y, real_t x)
         yy *= 2;
     }
     for (int i = 0; i < R_CORDIC_N_; i++) {
-        int64_t xs = xx / ((int64_t)1 << i);
-        int64_t ys = yy / ((int64_t)1 << i);
+        int64_t xs = xx >> i;
+        int64_t ys = yy >> i;
         if (yy > 0) {
             xx += ys;
             yy -= xs;

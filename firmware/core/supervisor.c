@@ -35,7 +35,7 @@ void supervisor_init(supervisor_t *s)
 sup_result_t supervisor_event(supervisor_t *s, sup_event_t ev, int32_t fault_code, uint32_t cycle,
                               sup_transition_t *t)
 {
-    if ((int)ev < 0 || ev >= SUP_EV_COUNT || (int)s->state < 0 || s->state >= SUP_STATE_COUNT) {
+    if ((unsigned)ev >= (unsigned)SUP_EV_COUNT || (unsigned)s->state >= (unsigned)SUP_STATE_COUNT) {
         return SUP_BAD_EVENT;
     }
     int nx = next_state[s->state][ev];
@@ -75,17 +75,17 @@ sup_output_t supervisor_output(const supervisor_t *s)
 
 const char *supervisor_state_name(sup_state_t st)
 {
-    return (int)st >= 0 && st < SUP_STATE_COUNT ? state_names[st] : "unknown";
+    return (unsigned)st < (unsigned)SUP_STATE_COUNT ? state_names[st] : "unknown";
 }
 
 const char *supervisor_event_name(sup_event_t ev)
 {
-    return (int)ev >= 0 && ev < SUP_EV_COUNT ? event_names[ev] : "unknown";
+    return (unsigned)ev < (unsigned)SUP_EV_COUNT ? event_names[ev] : "unknown";
 }
 
 const char *supervisor_refusal_reason(sup_state_t st, sup_event_t ev)
 {
-    if ((int)st < 0 || st >= SUP_STATE_COUNT || (int)ev < 0 || ev >= SUP_EV_COUNT) {
+    if ((unsigned)st >= (unsigned)SUP_STATE_COUNT || (unsigned)ev >= (unsigned)SUP_EV_COUNT) {
         return "unknown state or event";
     }
     if (next_state[st][ev] != X) {
