@@ -1,0 +1,253 @@
+/*
+ * app_ctl.h - the controller's per-cycle logic between the two HAL calls
+ * (positions in, torques out), with no I/O: velocity estimate → state
+ * machine → trajectory + strategy hierarchy + square solve (redundancy.h) →
+ * joint servo (PID + gravity) → joint torques, plus the goal checks and the
+ * run metrics the HIL report is built from.
+ *
+ * Frames and units: positions in the model's base frame (chain.h; with a
+ * scenario's [mount] that is the frame the goals are written in), m, rad,
+ * m/s, rad/s, N·m, s. Threads: one (the control thread) calls everything
+ * here; the LCM side hands goals and commands in through the app's queue.
+ */
+#ifndef ARM_APP_CTL_H
+#define ARM_APP_CTL_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+
+#include "chain.h"
+#include "filter.h"
+#include "kinematics.h"
+#include "redundancy.h"
+#include "servo.h"
+#include "supervisor.h"
+#include "trajectory.h"
+
+/* Fault codes the app raises (published in fault_t.code and the status). */
+typedef enum {
+    APP_FAULT_NONE = 0,
+    APP_FAULT_STARTUP = 1,        /* the CAN start-up sequence failed */
+    APP_FAULT_CAN_LINK = 2,       /* pucks stopped answering (wam_bus FAULT) */
+    APP_FAULT_JOINT_LIMIT = 3,    /* a measured joint passed its position limit */
+    APP_FAULT_VELOCITY = 4,       /* a measured joint velocity passed its limit × velocity_fault_frac */
+    APP_FAULT_SOLVER = 5,         /* the redundancy resolution stopped (singular / no candidate) */
+    APP_FAULT_GOAL_REFUSED = 6,   /* a goal was refused (warning: nothing moved) */
+    APP_FAULT_SAFETY_ESTOP = 7,   /* the safety module reported E-stop */
+    APP_FAULT_TRACKING = 8,       /* |p_d − p| beyond tracking_fault_m */
+    APP_FAULT_COMMAND_REFUSED = 9, /* an operator command not accepted in this state (info) */
+} app_fault_t;
+
+/** "startup", "can_link", ... */
+const char *app_fault_name(app_fault_t f);
+
+/** What the configuration fixes (loaded at start). */
+typedef struct {
+    double rate_hz;               /* control rate (500 default, 1000 supported) */
+    double velocity_filter_omega_rad_s; /* libbarrett: 180 */
+    double line_accel_m_s2;       /* |p̈| of the line profiles */
+    double line_angular_speed_rad_s;
+    double line_angular_accel_rad_s2;
+    double home_vel_frac;         /* joint move to home: fraction of the joint limits */
+    double tracking_fault_m;      /* |p_d − p| beyond this while active → fault (0 = off) */
+    double velocity_fault_frac;   /* |q̇_i| > this·q̇max_i ... */
+    int velocity_fault_cycles;    /* ... for this many consecutive cycles → fault */
+    double limit_fault_margin_rad; /* q outside [q_min − this, q_max + this] → fault */
+    double start_tolerance_m;     /* a line's start must be this close to the current set-point */
+    double workspace_z_min_m;     /* targets below this (base frame) are refused (the floor / table) */
+    servo_gains_t gains;
+    redundancy_params_t rp;       /* the controller config (redundancy resolution) */
+} app_params_t;
+
+/** Fills the defaults for model m: libbarrett's wam7w gains (wam.md §5), 500 Hz, ω = 180 rad/s. */
+void app_params_default(app_params_t *p, const chain_model_t *m);
+
+/* Values equal armlcm.cartesian_goal_t's constants. */
+enum { APP_LOOP_OPEN = 0, APP_LOOP_CLOSED = 1 };
+enum {
+    APP_POLICY_HIERARCHY = 0,
+    APP_POLICY_FIXED = 1,
+    APP_POLICY_SINE = 2,
+    APP_POLICY_REGIONS = 3,
+    APP_POLICY_FCC_OA = 4,
+    APP_POLICY_SJVEM = 5,
+    APP_POLICY_MJAC = 6,
+    APP_POLICY_IEO = 7,
+    APP_POLICY_COUNT = 8
+};
+
+/** A goal, in the base frame. */
+typedef struct {
+    int32_t goal_id;
+    bool hold;                 /* hold the current pose */
+    bool has_start;            /* a line from start (checked against the current set-point) */
+    double start_m[3];
+    double target_m[3];
+    bool has_orientation;      /* target orientation (6-D task); else the start orientation is kept */
+    double target_quat_wxyz[4];
+    double speed_m_s;
+    int loop;                  /* APP_LOOP_* */
+    int policy;                /* APP_POLICY_* */
+    int fixed_joint;           /* 1-based; 0 = configured */
+    double sine_amplitude_rad;
+    double sine_period_s;
+} app_goal_t;
+
+typedef enum { APP_CMD_ENABLE = 1, APP_CMD_IDLE = 2, APP_CMD_HOME = 3, APP_CMD_ESTOP = 4, APP_CMD_RESET = 5 } app_cmd_t;
+
+#define APP_MAX_TRANSITIONS 16
+#define APP_REASON_LEN 160
+#define APP_GOAL_QUEUE 8
+
+/** One supervisor transition with its reason (drained by the app to publish). */
+typedef struct {
+    sup_transition_t t;
+    char reason[APP_REASON_LEN];
+} app_transition_t;
+
+/** One raised fault or refusal (drained by the app to publish). */
+typedef struct {
+    uint32_t cycle;
+    app_fault_t code;
+    int severity; /* fault_t SEVERITY_* */
+    int32_t goal_id;
+    char text[APP_REASON_LEN];
+} app_fault_event_t;
+
+/** Run metrics for the HIL report (app_metrics_json). */
+typedef struct {
+    uint64_t cycles;
+    uint64_t active_cycles;
+    uint64_t line_cycles;            /* cycles with a line running (path metrics) */
+    double path_sq_sum_m2;
+    double path_max_m;
+    double track_max_m;              /* |p_d − p| */
+    double orientation_max_rad;
+    double max_joint_velocity_ratio; /* max_i |q̇_i|/q̇max_i (measured) */
+    int max_velocity_joint;          /* 1-based */
+    double min_joint_limit_margin_rad;
+    int min_margin_joint;
+    double min_manipulability;
+    double min_det_square;
+    uint64_t class_cycles[3];        /* cycles per singularity class (while active) */
+    uint64_t class_events[3];        /* entries into each class */
+    uint64_t strategy_cycles[STRATEGY_MAX];
+    uint64_t scaled_cycles;          /* α < 1 */
+    double min_path_scale;
+    double max_theta_pre_rate_rad_s;
+    double max_qd_cmd_ratio;         /* max_i |q̇_cmd,i|/q̇max_i */
+    double max_unscaled_velocity_ratio; /* the same before the path scaling α (capped at 1e3) */
+    double velocity_jump_max_rad_s;  /* max over cycles and joints of |q̇_cmd(k) − q̇_cmd(k−1)| */
+    double velocity_jump_border_rad_s; /* the same, only cycles inside a fuzzy band (blended weights) */
+    uint64_t border_cycles;
+    uint64_t goals_done, goals_refused, goals_aborted;
+    uint64_t faults;
+    uint64_t solver_stops;
+    double torque_max_ratio;         /* max_i |τ_i|/τmax_i */
+    uint64_t saturated_cycles;
+} app_metrics_t;
+
+/** The controller's state. */
+typedef struct {
+    app_params_t p;
+    const chain_model_t *m;
+    int n;
+    double dt_s;
+    uint32_t cycle;
+    double t_s;
+
+    supervisor_t sup;
+    velocity_filter_t vf;
+    servo_t servo;
+
+    /* set-points */
+    real_t q_hold[CHAIN_MAX_JOINTS];
+    real_t q_sp[CHAIN_MAX_JOINTS];
+    real_t qd_sp[CHAIN_MAX_JOINTS];
+    real_t qd_sp_prev[CHAIN_MAX_JOINTS];
+    bool have_q;
+
+    /* motion */
+    bool moving;
+    bool settling;  /* the line is done, the joints are brought to rest (see app_ctl.c) */
+    double settle_s;
+    bool homing;
+    app_goal_t goal;
+    redundancy_params_t gp; /* rp adapted to the goal */
+    traj_t traj;
+    redundancy_state_t rst;
+    redundancy_telemetry_t tm;
+    bool tm_valid;
+    double line_p0[3], line_p1[3];
+    double home_t_s;
+    app_goal_t queue[APP_GOAL_QUEUE];
+    int queue_n;
+
+    /* last cycle */
+    real_t q[CHAIN_MAX_JOINTS];
+    real_t qd[CHAIN_MAX_JOINTS];
+    real_t tau[CHAIN_MAX_JOINTS];
+    real_t tau_g[CHAIN_MAX_JOINTS];
+    int vel_over[CHAIN_MAX_JOINTS]; /* consecutive cycles over the velocity fault level */
+    double tool_p[3];
+    double desired_p[3];
+    double path_err_m;
+    double track_err_m;
+    int last_class;
+
+    /* outbound events */
+    app_transition_t trans[APP_MAX_TRANSITIONS];
+    int trans_n;
+    uint64_t trans_dropped;
+    app_fault_event_t faults[APP_MAX_TRANSITIONS];
+    int faults_n;
+    char state_reason[APP_REASON_LEN];
+    int prev_state;
+
+    app_metrics_t met;
+} app_ctl_t;
+
+/** Output of one cycle. */
+typedef struct {
+    real_t tau_nm[CHAIN_MAX_JOINTS]; /* joint torques to send (zeros unless torque is enabled) */
+    bool torque_enabled;
+    bool pucks_idle;
+} app_cycle_out_t;
+
+/**
+ * Sets up the controller for model m (kept by pointer) with parameters p;
+ * q0 = the joint positions the arm rests at (rad). Starts in INIT.
+ * Returns 0, or -1 with a message (bad gains, parameters inconsistent with the model).
+ */
+int app_ctl_init(app_ctl_t *a, const chain_model_t *m, const app_params_t *p, const real_t *q0, char *err,
+                 size_t errlen);
+
+/** Applies a supervisor event with a reason (recorded for publishing). Returns 0 if accepted. */
+int app_ctl_event(app_ctl_t *a, sup_event_t ev, app_fault_t fault, const char *reason);
+
+/** An operator command; refused ones are recorded as an info fault with the reason. Returns 0 if accepted. */
+int app_ctl_command(app_ctl_t *a, app_cmd_t cmd, const char *source);
+
+/**
+ * Checks a goal (finite numbers, reachable with the joint limits, above the
+ * workspace floor, a line's start at the current set-point, known policy)
+ * and queues it (runs at once when holding). A refused goal is recorded
+ * with its reason and moves nothing. Returns 0 if accepted, -1 if refused.
+ */
+int app_ctl_submit_goal(app_ctl_t *a, const app_goal_t *g, char *reason, size_t len);
+
+/** One control cycle from the measured positions q_meas (rad). link_ok false → fault. */
+void app_ctl_cycle(app_ctl_t *a, const real_t *q_meas, bool link_ok, app_cycle_out_t *out);
+
+/** True when no goal runs or waits. */
+bool app_ctl_idle_motion(const app_ctl_t *a);
+
+/** Distance (m) of point p to the segment a-b. */
+double app_segment_distance(const double p[3], const double a[3], const double b[3]);
+
+/** Writes the metrics as JSON members ("key": value, one a line, no braces) into f. */
+void app_metrics_write_json(const app_ctl_t *a, FILE *f);
+
+#endif

@@ -1,0 +1,67 @@
+# The controller application (issue 8): armctl (firmware/app), the HIL
+# simulator program armsim (sim/main), tools/hil, the scenarios, make demo.
+
+# firmware/app headers for the tests and the simulator glue
+INCLUDES += -Ifirmware/app
+
+TESTDIRS += app
+TESTDIR_VARIANTS_app := double asan
+TESTDIR_LIBS_app := armapp armhal armcfg armcore
+TESTDIR_LDLIBS_app := -linih -lpthread
+TESTDIR_EXTRA_SRCS_app := tests/support/test_support.c
+
+# libarmapp: the controller's per-cycle logic, the in-process CAN bus (host, double + asan).
+LIBS += armapp
+LIB_SRCS_armapp := firmware/app/app_ctl.c firmware/app/can_inproc.c firmware/app/ini_patch.c firmware/hal/rt.c
+
+# libarmsimnode: the simulated robot on a CAN endpoint (world + pucks + bus time).
+LIBS += armsimnode
+LIB_SRCS_armsimnode := sim/main/sim_node.c
+
+# armctl: the controller. Links the simulated robot too, for --can inproc.
+APP_LIBS := armapp armsimnode armsim armpucks armhal armlcmlink armlcmtypes armcfg armcore
+APP_LDLIBS = $(SIM_LDLIBS) -linih $(LCM_LDLIBS)
+PROGS += armctl
+PROG_SRCS_armctl := firmware/app/armctl.c
+PROG_LIBS_armctl := $(APP_LIBS)
+PROG_LDLIBS_armctl = $(APP_LDLIBS)
+# firmware/hal/rt.c (the lead's) is only linked here; its 'e2' is set but unused (reported).
+$(foreach v,double asan,$(eval $(BUILD)/$(v)/obj/firmware/hal/rt.o: DIRFLAGS = -Wno-error=unused-but-set-variable))
+
+# armsim: the simulated robot on SocketCAN (vcan0) + LCM.
+PROGS += armsim
+PROG_SRCS_armsim := sim/main/armsim.c
+PROG_LIBS_armsim := armsimnode armsim armpucks armhal armlcmlink armlcmtypes armcfg armcore
+PROG_LDLIBS_armsim = $(APP_LDLIBS)
+
+# ---- make test: the HIL checks (tests/hil/hil_checks.py prints PASS:/FAIL: lines) ----
+# hil-vm: one VM boot (native vcan where the kernel has it) running armsim + armctl over vcan0
+# with lcm-logger, then the same run in-process (identical report required);
+# hil-inproc: the done-when numbers on the whole scenarios, lockstep, in-process CAN;
+# hil-rt: the real-time loop natively for 5 s at 500 Hz and at 1 kHz (the 60 s runs: make rt-timing).
+HIL_BINS := $(BUILD)/bin/armctl $(BUILD)/bin/armsim
+TEST_BUILD_EXTRA += $(HIL_BINS)
+TEST_LABELS += hil-vm hil-inproc hil-rt
+TEST_CMD_hil-vm := BUILD=$(BUILD) tests/hil/hil_checks.py vm
+TEST_CMD_hil-inproc := BUILD=$(BUILD) tests/hil/hil_checks.py inproc
+TEST_CMD_hil-rt := BUILD=$(BUILD) RT_SECONDS=5 tests/hil/hil_checks.py rt
+
+# ---- make rt-timing: the 60 s real-time runs at 500 Hz and 1 kHz (native, in-process CAN) ----
+.PHONY: rt-timing
+rt-timing: $(HIL_BINS)
+	BUILD=$(BUILD) RT_SECONDS=60 RT_STRICT=1 tests/hil/hil_checks.py rt
+
+# ---- make hil-all: every scenario and variant at full length (lockstep, in-process) ----
+.PHONY: hil-all
+hil-all: $(HIL_BINS)
+	BUILD=$(BUILD) tools/hil --transport inproc --out $(BUILD)/hil-all \
+		config/scenarios/lau_wai_line.ini:fast_closed config/scenarios/lau_wai_line.ini:fast_open \
+		config/scenarios/lau_wai_line.ini:slow_closed config/scenarios/lau_wai_line.ini:slow_open \
+		config/scenarios/lau_wai_sine.ini config/scenarios/lau_wai_policies.ini \
+		config/scenarios/wam7_singular_approach.ini:fixed config/scenarios/wam7_singular_approach.ini:hierarchy
+
+# lcm-commands: goals and operator commands over LCM (refusal published, E-stop / reset / enable),
+# in a private network namespace, real time against the in-process simulated robot.
+TEST_LABELS += hil-lcm-commands
+TEST_CMD_hil-lcm-commands := BUILD=$(BUILD) tools/netns-run tests/hil/lcm_commands.sh
+TEST_BUILD_EXTRA += $(BUILD)/bin/armcmd $(BUILD)/bin/lcmlog2csv

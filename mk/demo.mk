@@ -1,0 +1,15 @@
+# make demo: install what is missing, build, run the papers' experiments as HIL
+# runs over vcan (a qemu VM here: this kernel has no SocketCAN; native vcan
+# elsewhere) in one VM boot, and print a summary table and where the plots are.
+#   lau_wai_line      0.5 m/s, closed loop (Lau & Wai 2002 Figs. 6-8)
+#   lau_wai_policies  Policy 1 / Policy 2 with the fuzzy transition (Figs. 10-11)
+# hubo_debris is not part of it: the humanoid's CAN/pelvis side is not in the
+# HIL programs yet (docs/hil.md).
+
+.PHONY: demo
+demo: deps $(HIL_BINS) $(BUILD)/bin/lcmlog2csv
+	@echo "demo: HIL runs (armsim + armctl over vcan, lcm-logger recording) ..."
+	BUILD=$(BUILD) tools/hil --out $(BUILD)/demo \
+		--set telemetry.joint_state_decimation=5 --set telemetry.ground_truth_decimation=25 \
+		config/scenarios/lau_wai_line.ini:fast_closed config/scenarios/lau_wai_policies.ini
+	@echo "demo: reports and plots in $(BUILD)/demo/*/ (report.json, plots/*.png, lcm_plots/*.png, run.lcmlog)"

@@ -1,0 +1,287 @@
+#include "sim_node.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+#include <time.h>
+
+#include "kinematics.h"
+#include "scalar_conv.h"
+
+#define SN_MAX_OUT 32
+
+static int64_t wall_us(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000;
+}
+
+static void world_joint_state(void *user, double *q, double *qd)
+{
+    const sim_node_t *sn = user;
+    sim_world_get_state(sn->w, q, qd);
+}
+
+static double world_point_speed(void *user)
+{
+    const sim_node_t *sn = user;
+    return sn->tool_speed_m_s;
+}
+
+static double seg_dist(const double p[3], const double a[3], const double b[3])
+{
+    double ab[3], l2 = 0, t = 0;
+    for (int i = 0; i < 3; i++) {
+        ab[i] = b[i] - a[i];
+        l2 += ab[i] * ab[i];
+        t += (p[i] - a[i]) * ab[i];
+    }
+    t = l2 > 0 ? t / l2 : 0;
+    t = t < 0 ? 0 : (t > 1 ? 1 : t);
+    double d2 = 0;
+    for (int i = 0; i < 3; i++) {
+        double e = p[i] - a[i] - t * ab[i];
+        d2 += e * e;
+    }
+    return sqrt(d2);
+}
+
+static void tool_point(const sim_node_t *sn, const double *q, double p[3])
+{
+    real_t qr[CHAIN_MAX_JOINTS];
+    for (int i = 0; i < sn->m->n_joints; i++) {
+        qr[i] = r_from_double(q[i]);
+    }
+    frame_t f;
+    if (kinematics_fk(sn->m, qr, &f) == KIN_OK) {
+        for (int i = 0; i < 3; i++) {
+            p[i] = r_to_double(f.p.x[i]);
+        }
+    }
+}
+
+int sim_node_init(sim_node_t *sn, can_if_t *c, char *err, size_t errlen)
+{
+    sn->can = c;
+    sn->w = sim_world_create(sn->m, sn->scfg, err, errlen);
+    if (sn->w == NULL) {
+        return -1;
+    }
+    if (sim_world_set_q(sn->w, sn->q0) != 0) {
+        snprintf(err, errlen, "simulator: start configuration outside the joint limits");
+        sim_world_destroy(sn->w);
+        sn->w = NULL;
+        return -1;
+    }
+    sn->wall0_us = wall_us();
+    sn->last_rx_wall_us = sn->wall0_us;
+    sn->t_us = 0;
+    pucks_world_t pw = {.user = sn, .joint_state = world_joint_state, .point_speed = world_point_speed};
+    pucks_init(&sn->pk, sn->bus, pw, sn->t_us);
+    sn->pk.auto_activate = sn->auto_activate;
+    sn->torque_groups = 0;
+    for (int i = 0; i < sn->bus->n_pucks; i++) {
+        sn->torque_groups |= 1u << (sn->bus->puck[i].torque_group & 0xFu);
+    }
+    bus_time_cycle_init(&sn->cyc, sn->bus->bitrate_bit_s, (int64_t)llround(sn->period_s * 1e9));
+    tool_point(sn, sn->q0, sn->prev_tool);
+    sn->gt_limit_margin_min_rad = 1e9;
+    return 0;
+}
+
+void sim_node_close(sim_node_t *sn)
+{
+    sim_world_destroy(sn->w);
+    sn->w = NULL;
+}
+
+static void send_all(sim_node_t *sn, const can_frame_t *out, int k)
+{
+    for (int i = 0; i < k; i++) {
+        if (can_send(sn->can, &out[i]) == CAN_OK) {
+            sn->frames_tx++;
+        }
+        (void)bus_time_cycle_add(&sn->cyc, &out[i]);
+    }
+}
+
+/* One control period of the world with the pucks' current torques. */
+static void step_world(sim_node_t *sn)
+{
+    int n = sim_world_n_joints(sn->w);
+    double q[SIM_MAX_JOINTS], qd[SIM_MAX_JOINTS], jt[SIM_MAX_JOINTS] = {0};
+    sim_world_get_state(sn->w, q, qd);
+    /* Pucks in IDLE brake: an ODE motor holding zero velocity (a stiff viscous torque computed once
+     * per period would be unstable on the light wrist links), torque commands ignored. */
+    int mode_code = puck_prop_code(PUCK_TABLE_MOTOR_175, PUCK_P_MODE);
+    bool braking = false;
+    for (int i = 0; i < sn->pk.n; i++) {
+        if (mode_code >= 0 && sn->pk.p[i].props[mode_code] != PUCK_MODE_TORQUE) {
+            braking = true;
+        }
+    }
+    if (braking != sn->braking) {
+        for (int j = 0; j < sn->m->n_joints; j++) {
+            sim_world_set_brake(sn->w, j, braking ? r_to_double(sn->m->joint[j].tau_max_nm) : 0.0);
+        }
+        sn->braking = braking;
+    }
+    if (!braking) {
+        pucks_joint_torques(&sn->pk, qd, jt);
+    }
+    sim_world_set_torque(sn->w, jt);
+    (void)sim_world_step(sn->w, sn->period_s);
+    sn->steps++;
+    sn->t_us += (int64_t)llround(sn->period_s * 1e6);
+    sim_world_get_state(sn->w, q, qd);
+    double p[3] = {0, 0, 0};
+    tool_point(sn, q, p);
+    double d2 = 0;
+    for (int i = 0; i < 3; i++) {
+        d2 += (p[i] - sn->prev_tool[i]) * (p[i] - sn->prev_tool[i]);
+        sn->prev_tool[i] = p[i];
+    }
+    sn->tool_speed_m_s = sqrt(d2) / sn->period_s;
+    /* ground truth against the commanded polyline and the limits, while the controller drives the arm */
+    if (!braking) {
+        if (sn->n_segments > 0) {
+            double d = 1e9;
+            for (int s = 0; s < sn->n_segments; s++) {
+                d = fmin(d, seg_dist(p, sn->seg_a[s], sn->seg_b[s]));
+            }
+            if (d > sn->gt_path_max_m) {
+                sn->gt_path_max_m = d;
+                sn->gt_path_max_t_s = (double)sn->t_us * 1e-6;
+            }
+            sn->gt_path_sq_sum += d * d;
+        }
+        sn->gt_n++;
+        for (int i = 0; i < n && i < sn->m->n_joints; i++) {
+            const chain_joint_t *j = &sn->m->joint[i];
+            sn->gt_qd_ratio_max = fmax(sn->gt_qd_ratio_max, fabs(qd[i]) / r_to_double(j->qd_max_rad_s));
+            double mg = fmin(q[i] - r_to_double(j->q_min_rad), r_to_double(j->q_max_rad) - q[i]);
+            sn->gt_limit_margin_min_rad = fmin(sn->gt_limit_margin_min_rad, mg);
+        }
+    }
+    /* bus time of the cycle just ended */
+    double load = (double)bus_time_cycle_load_ppm(&sn->cyc) / 1e6;
+    sn->load_sum += load;
+    sn->load_n++;
+    sn->load_max = fmax(sn->load_max, load);
+    if (sn->cyc.bits > sn->cycle_bits_max) {
+        sn->cycle_bits_max = sn->cyc.bits;
+    }
+    if (sn->cyc.frames > sn->cycle_frames_max) {
+        sn->cycle_frames_max = sn->cyc.frames;
+    }
+    if (!bus_time_cycle_fits(&sn->cyc)) {
+        sn->cycles_not_fitting++;
+    }
+    bus_time_cycle_init(&sn->cyc, sn->bus->bitrate_bit_s, (int64_t)llround(sn->period_s * 1e9));
+    can_frame_t out[SN_MAX_OUT];
+    int k = pucks_update(&sn->pk, sn->t_us, out, SN_MAX_OUT);
+    send_all(sn, out, k);
+    if (sn->on_step) {
+        sn->on_step(sn->on_step_user, sn);
+    }
+}
+
+int sim_node_run(sim_node_t *sn, int64_t budget_us)
+{
+    int64_t end = wall_us() + budget_us;
+    int steps = 0;
+    can_frame_t in, out[SN_MAX_OUT];
+    for (;;) {
+        int64_t now = wall_us();
+        if (now >= end) {
+            break;
+        }
+        if (!sn->stepping) {
+            sn->t_us = now - sn->wall0_us; /* start-up: the wall clock */
+        }
+        int64_t timeout = end - now;
+        if (!sn->lockstep && sn->stepping) {
+            int64_t to_step = sn->next_step_wall_us - now;
+            if (to_step <= 0) {
+                step_world(sn);
+                steps++;
+                sn->next_step_wall_us += (int64_t)llround(sn->period_s * 1e6);
+                if (sn->next_step_wall_us < now - 100000) {
+                    sn->next_step_wall_us = now; /* far behind (debugger, overload): do not race */
+                }
+                continue;
+            }
+            timeout = to_step < timeout ? to_step : timeout;
+        } else if (!sn->stepping) {
+            int64_t ev = pucks_next_event_us(&sn->pk, sn->t_us);
+            if (ev >= 0 && ev - sn->t_us < timeout) {
+                timeout = ev - sn->t_us > 0 ? ev - sn->t_us : 0;
+            }
+            if (timeout > 10000) {
+                timeout = 10000;
+            }
+        }
+        can_err_t ce = can_recv(sn->can, &in, timeout);
+        if (!sn->stepping) {
+            sn->t_us = wall_us() - sn->wall0_us;
+            int k = pucks_update(&sn->pk, sn->t_us, out, SN_MAX_OUT);
+            send_all(sn, out, k);
+        }
+        if (ce != CAN_OK) {
+            continue;
+        }
+        sn->frames_rx++;
+        sn->last_rx_wall_us = wall_us();
+        (void)bus_time_cycle_add(&sn->cyc, &in);
+        int k = pucks_on_frame(&sn->pk, &in, sn->t_us, out, SN_MAX_OUT);
+        send_all(sn, out, k);
+        bool torque = in.dlc == 8 && in.data[0] == 0xAA && (in.id == PUCK_GRP_LOWER_WAM || in.id == PUCK_GRP_UPPER_WAM);
+        if (!torque) {
+            continue;
+        }
+        if (!sn->stepping) {
+            sn->stepping = true;
+            sn->next_step_wall_us = wall_us() + (int64_t)llround(sn->period_s * 1e6);
+        }
+        if (sn->lockstep) {
+            sn->got_groups |= 1u << (in.id & 0xFu);
+            if ((sn->got_groups & sn->torque_groups) == sn->torque_groups) {
+                sn->got_groups = 0;
+                step_world(sn);
+                steps++;
+            }
+        }
+    }
+    return steps;
+}
+
+void sim_node_snapshot(const sim_node_t *sn, sim_snapshot_t *s)
+{
+    sim_world_snapshot(sn->w, s);
+}
+
+void sim_node_write_json(const sim_node_t *sn, FILE *f)
+{
+    fprintf(f, "  \"sim_steps\": %llu,\n", (unsigned long long)sn->steps);
+    fprintf(f, "  \"sim_time_s\": %.6f,\n", sim_world_time(sn->w));
+    fprintf(f, "  \"can_bus_load\": %.6f,\n", sn->load_n ? sn->load_sum / (double)sn->load_n : 0.0);
+    fprintf(f, "  \"can_bus_load_max\": %.6f,\n", sn->load_max);
+    fprintf(f, "  \"can_cycle_bits_max\": %lld,\n", (long long)sn->cycle_bits_max);
+    fprintf(f, "  \"can_cycle_frames_max\": %d,\n", sn->cycle_frames_max);
+    fprintf(f, "  \"can_cycles_not_fitting\": %llu,\n", (unsigned long long)sn->cycles_not_fitting);
+    fprintf(f, "  \"sim_frames_rx\": %llu,\n", (unsigned long long)sn->frames_rx);
+    fprintf(f, "  \"sim_frames_tx\": %llu,\n", (unsigned long long)sn->frames_tx);
+    fprintf(f, "  \"gt_path_max_mm\": %.6f,\n", sn->gt_path_max_m * 1e3);
+    fprintf(f, "  \"gt_path_max_t_s\": %.4f,\n", sn->gt_path_max_t_s);
+    fprintf(f, "  \"gt_max_joint_velocity_ratio\": %.6f,\n", sn->gt_qd_ratio_max);
+    fprintf(f, "  \"gt_min_joint_limit_margin_rad\": %.6f,\n",
+            sn->gt_limit_margin_min_rad < 1e8 ? sn->gt_limit_margin_min_rad : 0.0);
+    const safety_stats_t *ss = &sn->pk.sm.stats;
+    fprintf(f, "  \"safety_faults\": {\"heartbeat\": %llu, \"torque\": %llu, \"velocity\": %llu, \"estops\": %llu},\n",
+            (unsigned long long)ss->heartbeat_faults, (unsigned long long)ss->torque_faults,
+            (unsigned long long)ss->velocity_faults, (unsigned long long)ss->estops);
+    fprintf(f, "  \"safety_warnings\": {\"torque\": %llu, \"velocity\": %llu},\n",
+            (unsigned long long)ss->torque_warnings, (unsigned long long)ss->velocity_warnings);
+    fprintf(f, "  \"safety_mode\": %d\n", (int)sn->pk.sm.mode);
+}

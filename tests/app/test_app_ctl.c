@@ -1,0 +1,260 @@
+/* tests/app/test_app_ctl.c - the controller's per-cycle logic (firmware/app/app_ctl.c) against an
+ * ideal plant (the measured joints are last cycle's set-points): state machine with reasons, goal
+ * checks, line tracking, E-stop, metrics. */
+#include <math.h>
+#include <string.h>
+
+#include "app_ctl.h"
+#include "kinematics.h"
+#include "scenario_config.h"
+#include "test_support.h"
+
+typedef struct {
+    chain_model_t m;
+    app_params_t p;
+    app_ctl_t a;
+    real_t q[CHAIN_MAX_JOINTS];
+} fx_t;
+
+static fx_t fx;
+
+static void setup_wam4(void)
+{
+    scenario_t s;
+    char err[512];
+    if (scenario_config_load("config/scenarios/lau_wai_line.ini", &s, err, sizeof err) != 0 ||
+        scenario_load_robot(&s, &fx.m, err, sizeof err) != 0) {
+        fail_msg("%s", err);
+    }
+    double q0[CHAIN_MAX_JOINTS];
+    if (scenario_start_configuration(&s, &fx.m, 3, q0, err, sizeof err) != 0) {
+        fail_msg("%s", err);
+    }
+    app_params_default(&fx.p, &fx.m);
+    fx.p.rp.gain_pos_1_s = R(10.0);
+    for (int i = 0; i < fx.m.n_joints; i++) {
+        fx.q[i] = r_from_double(q0[i]);
+    }
+    if (app_ctl_init(&fx.a, &fx.m, &fx.p, fx.q, err, sizeof err) != 0) {
+        fail_msg("%s", err);
+    }
+}
+
+/* One cycle of the ideal plant: the arm is where it was commanded. */
+static void step(int cycles)
+{
+    for (int k = 0; k < cycles; k++) {
+        app_cycle_out_t out;
+        app_ctl_cycle(&fx.a, fx.q, true, &out);
+        memcpy(fx.q, fx.a.q_sp, sizeof(real_t) * (size_t)fx.m.n_joints);
+    }
+}
+
+static void bring_to_hold(void)
+{
+    assert_int_equal(app_ctl_event(&fx.a, SUP_EV_STARTUP_OK, APP_FAULT_NONE, "test start-up"), 0);
+    assert_int_equal(app_ctl_command(&fx.a, APP_CMD_ENABLE, "test"), 0);
+    assert_int_equal(fx.a.sup.state, SUP_HOLD);
+    step(5);
+}
+
+static app_goal_t line_goal(double speed)
+{
+    app_goal_t g;
+    memset(&g, 0, sizeof g);
+    g.goal_id = 7;
+    g.has_start = true;
+    g.start_m[0] = 0.52;
+    g.start_m[1] = 0.30;
+    g.start_m[2] = 0.67;
+    g.target_m[0] = 0.48634;
+    g.target_m[1] = 0.29682;
+    g.target_m[2] = 0.63316;
+    g.speed_m_s = speed;
+    g.loop = APP_LOOP_CLOSED;
+    g.policy = APP_POLICY_FIXED;
+    g.fixed_joint = 3;
+    return g;
+}
+
+/* Every transition is recorded with its event and reason. */
+static void test_transitions_carry_reasons(void **state)
+{
+    (void)state;
+    setup_wam4();
+    bring_to_hold();
+    assert_int_equal(fx.a.trans_n, 2);
+    assert_int_equal(fx.a.trans[0].t.from, SUP_INIT);
+    assert_int_equal(fx.a.trans[0].t.to, SUP_IDLE);
+    assert_string_equal(fx.a.trans[0].reason, "test start-up");
+    assert_int_equal(fx.a.trans[1].t.to, SUP_HOLD);
+    assert_non_null(strstr(fx.a.trans[1].reason, "enable"));
+    /* an event the state does not take is refused and recorded as a refusal, nothing changes */
+    fx.a.faults_n = 0;
+    assert_int_equal(app_ctl_command(&fx.a, APP_CMD_RESET, "test"), -1);
+    assert_int_equal(fx.a.sup.state, SUP_HOLD);
+    assert_int_equal(fx.a.faults_n, 1);
+    assert_int_equal(fx.a.faults[0].code, APP_FAULT_COMMAND_REFUSED);
+}
+
+/* Bad goals are refused with a reason and nothing moves. */
+static void test_bad_goals_refused(void **state)
+{
+    (void)state;
+    setup_wam4();
+    char why[APP_REASON_LEN];
+    app_goal_t g = line_goal(0.5);
+    /* not enabled yet */
+    assert_int_equal(app_ctl_submit_goal(&fx.a, &g, why, sizeof why), -1);
+    assert_non_null(strstr(why, "enable first"));
+    bring_to_hold();
+    real_t q_before[CHAIN_MAX_JOINTS];
+    memcpy(q_before, fx.q, sizeof q_before);
+    g.target_m[1] = NAN;
+    assert_int_equal(app_ctl_submit_goal(&fx.a, &g, why, sizeof why), -1);
+    assert_non_null(strstr(why, "NaN"));
+    g = line_goal(0.5);
+    g.target_m[0] = 2.0; /* 2 m from the shoulder: out of reach */
+    assert_int_equal(app_ctl_submit_goal(&fx.a, &g, why, sizeof why), -1);
+    assert_non_null(strstr(why, "out of reach"));
+    g = line_goal(0.5);
+    g.start_m[2] = 0.60; /* 7 cm from where the arm is */
+    assert_int_equal(app_ctl_submit_goal(&fx.a, &g, why, sizeof why), -1);
+    assert_non_null(strstr(why, "from the current set-point"));
+    g = line_goal(-1.0);
+    assert_int_equal(app_ctl_submit_goal(&fx.a, &g, why, sizeof why), -1);
+    g = line_goal(0.5);
+    g.policy = 42;
+    assert_int_equal(app_ctl_submit_goal(&fx.a, &g, why, sizeof why), -1);
+    fx.a.p.workspace_z_min_m = 0.65;
+    g = line_goal(0.5);
+    assert_int_equal(app_ctl_submit_goal(&fx.a, &g, why, sizeof why), -1);
+    assert_non_null(strstr(why, "workspace floor"));
+    assert_int_equal(fx.a.met.goals_refused, 7);
+    step(50);
+    assert_int_equal(fx.a.sup.state, SUP_HOLD);
+    for (int i = 0; i < fx.m.n_joints; i++) {
+        assert_near(r_to_double(fx.q[i]), r_to_double(q_before[i]), 1e-9);
+    }
+}
+
+/* With an ideal plant the closed loop tracks the line to well under a millimetre and ends in HOLD at the target. */
+static void test_line_tracked(void **state)
+{
+    (void)state;
+    setup_wam4();
+    bring_to_hold();
+    char why[APP_REASON_LEN];
+    app_goal_t g = line_goal(0.5);
+    assert_int_equal(app_ctl_submit_goal(&fx.a, &g, why, sizeof why), 0);
+    assert_int_equal(fx.a.sup.state, SUP_ACTIVE);
+    for (int k = 0; k < 2000 && fx.a.sup.state == SUP_ACTIVE; k++) {
+        step(1);
+    }
+    assert_int_equal(fx.a.sup.state, SUP_HOLD);
+    assert_int_equal(fx.a.met.goals_done, 1);
+    assert_true(fx.a.met.line_cycles > 50);
+    /* the plant reports last cycle's set-point: one period of lag, 1 mm along the path at 0.5 m/s,
+     * leaves 0.13 mm across it (measured); a lost closed loop would leave several mm */
+    assert_near(fx.a.met.path_max_m, 0.0, 2e-4);
+    frame_t tool;
+    assert_int_equal(kinematics_fk(&fx.m, fx.q, &tool), KIN_OK);
+    for (int i = 0; i < 3; i++) {
+        assert_near(r_to_double(tool.p.x[i]), g.target_m[i], 2e-4);
+    }
+    /* joint 3 was held (Policy 1) */
+    assert_near(fx.a.met.max_theta_pre_rate_rad_s, 0.0, 1e-6);
+    assert_true(fx.a.met.max_qd_cmd_ratio <= 1.0 + 1e-9);
+}
+
+/* E-stop during a line: torque off at once, the goal aborted, goals refused until reset. */
+static void test_estop_stops_motion(void **state)
+{
+    (void)state;
+    setup_wam4();
+    bring_to_hold();
+    char why[APP_REASON_LEN];
+    app_goal_t g = line_goal(0.5);
+    assert_int_equal(app_ctl_submit_goal(&fx.a, &g, why, sizeof why), 0);
+    step(30);
+    assert_int_equal(app_ctl_command(&fx.a, APP_CMD_ESTOP, "test"), 0);
+    app_cycle_out_t out;
+    app_ctl_cycle(&fx.a, fx.q, true, &out);
+    assert_int_equal(fx.a.sup.state, SUP_ESTOP);
+    assert_false(out.torque_enabled);
+    for (int i = 0; i < fx.m.n_joints; i++) {
+        assert_near(r_to_double(out.tau_nm[i]), 0.0, 0);
+    }
+    assert_int_equal(fx.a.met.goals_aborted, 1);
+    assert_int_equal(app_ctl_submit_goal(&fx.a, &g, why, sizeof why), -1);
+    assert_int_equal(app_ctl_command(&fx.a, APP_CMD_RESET, "test"), 0);
+    assert_int_equal(fx.a.sup.state, SUP_IDLE);
+}
+
+/* A lost CAN link faults the controller with the link's reason. */
+static void test_link_fault(void **state)
+{
+    (void)state;
+    setup_wam4();
+    bring_to_hold();
+    app_cycle_out_t out;
+    app_ctl_cycle(&fx.a, fx.q, false, &out);
+    assert_int_equal(fx.a.sup.state, SUP_FAULT);
+    assert_int_equal(fx.a.sup.fault_code, APP_FAULT_CAN_LINK);
+    assert_false(out.torque_enabled);
+    assert_non_null(strstr(fx.a.state_reason, "CAN link"));
+}
+
+/* A measured joint beyond its limit faults before anything is commanded. */
+static void test_joint_limit_fault(void **state)
+{
+    (void)state;
+    setup_wam4();
+    bring_to_hold();
+    real_t q[CHAIN_MAX_JOINTS];
+    memcpy(q, fx.q, sizeof q);
+    q[3] = r_add(fx.m.joint[3].q_max_rad, R(0.05));
+    app_cycle_out_t out;
+    app_ctl_cycle(&fx.a, q, true, &out);
+    assert_int_equal(fx.a.sup.state, SUP_FAULT);
+    assert_int_equal(fx.a.sup.fault_code, APP_FAULT_JOINT_LIMIT);
+    assert_non_null(strstr(fx.a.state_reason, "joint 4"));
+}
+
+/* Holding: the servo outputs the gravity torques when the arm is at its set-point at rest. */
+static void test_hold_is_gravity_compensation(void **state)
+{
+    (void)state;
+    setup_wam4();
+    bring_to_hold();
+    step(20);
+    for (int i = 0; i < fx.m.n_joints; i++) {
+        assert_near(r_to_double(fx.a.tau[i]), r_to_double(fx.a.tau_g[i]), 1e-6);
+    }
+    assert_true(fabs(r_to_double(fx.a.tau_g[1])) > 1.0); /* the shoulder carries the arm */
+}
+
+static void test_segment_distance(void **state)
+{
+    (void)state;
+    double a[3] = {0, 0, 0}, b[3] = {1, 0, 0};
+    double p1[3] = {0.5, 0.3, 0.4}, p2[3] = {2, 0, 0}, p3[3] = {-1, 1, 0};
+    assert_near(app_segment_distance(p1, a, b), 0.5, 1e-12);
+    assert_near(app_segment_distance(p2, a, b), 1.0, 1e-12);
+    assert_near(app_segment_distance(p3, a, b), sqrt(2.0), 1e-12);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_transitions_carry_reasons),
+        cmocka_unit_test(test_bad_goals_refused),
+        cmocka_unit_test(test_line_tracked),
+        cmocka_unit_test(test_estop_stops_motion),
+        cmocka_unit_test(test_link_fault),
+        cmocka_unit_test(test_joint_limit_fault),
+        cmocka_unit_test(test_hold_is_gravity_compensation),
+        cmocka_unit_test(test_segment_distance),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}

@@ -1,0 +1,117 @@
+/* tests/app/test_can_inproc.c - the in-process CAN bus between threads (firmware/app/can_inproc.c). */
+#include <pthread.h>
+#include <string.h>
+
+#include "can_inproc.h"
+#include "test_support.h"
+
+static void test_frames_pass_between_endpoints(void **state)
+{
+    (void)state;
+    can_inproc_bus_t *bus = can_inproc_bus_create();
+    assert_non_null(bus);
+    can_if_t a, b;
+    assert_int_equal(can_inproc_open(&a, bus, "a"), CAN_OK);
+    assert_int_equal(can_inproc_open(&b, bus, "b"), CAN_OK);
+    can_frame_t f = {.id = 0x404, .dlc = 1, .data = {0x30}};
+    assert_int_equal(can_send(&a, &f), CAN_OK);
+    can_frame_t r;
+    assert_int_equal(can_recv(&b, &r, 1000), CAN_OK);
+    assert_int_equal(r.id, 0x404);
+    assert_int_equal(r.dlc, 1);
+    assert_int_equal(r.data[0], 0x30);
+    /* an endpoint never receives its own frames */
+    assert_int_equal(can_recv(&a, &r, 0), CAN_E_TIMEOUT);
+    /* filters: libbarrett's host filter drops frames from node 0 */
+    can_filter_t flt = {.id = 0, .mask = 0x3E0, .invert = true};
+    assert_int_equal(can_set_filters(&b, &flt, 1), CAN_OK);
+    assert_int_equal(can_send(&a, &f), CAN_OK);
+    can_frame_t g = {.id = 0x4A3, .dlc = 3, .data = {0, 0, 2}};
+    assert_int_equal(can_send(&a, &g), CAN_OK);
+    assert_int_equal(can_recv(&b, &r, 1000), CAN_OK);
+    assert_int_equal(r.id, 0x4A3);
+    assert_int_equal(can_get_stats(&b).rx_filtered, 1);
+    /* a timeout waits about as long as asked */
+    int64_t t0 = can_now_us(&b);
+    assert_int_equal(can_recv(&b, &r, 20000), CAN_E_TIMEOUT);
+    int64_t dt = can_now_us(&b) - t0;
+    assert_true(dt >= 19000 && dt < 500000);
+    can_close(&a);
+    can_close(&b);
+    can_inproc_bus_destroy(bus);
+}
+
+typedef struct {
+    can_if_t *c;
+    int n;
+} echo_t;
+
+/* The other thread answers every frame with id + 1. */
+static void *echo_main(void *arg)
+{
+    echo_t *e = arg;
+    for (int i = 0; i < e->n; i++) {
+        can_frame_t f;
+        if (can_recv(e->c, &f, 1000000) != CAN_OK) {
+            return NULL;
+        }
+        f.id += 1;
+        (void)can_send(e->c, &f);
+    }
+    return NULL;
+}
+
+static void test_request_reply_across_threads(void **state)
+{
+    (void)state;
+    can_inproc_bus_t *bus = can_inproc_bus_create();
+    can_if_t a, b;
+    assert_int_equal(can_inproc_open(&a, bus, "ctl"), CAN_OK);
+    assert_int_equal(can_inproc_open(&b, bus, "plant"), CAN_OK);
+    echo_t e = {&b, 500};
+    pthread_t th;
+    assert_int_equal(pthread_create(&th, NULL, echo_main, &e), 0);
+    for (int i = 0; i < 500; i++) {
+        can_frame_t f = {.id = (uint32_t)(0x100 + (i % 64)), .dlc = 2, .data = {(uint8_t)i, 0xAB}};
+        assert_int_equal(can_send(&a, &f), CAN_OK);
+        can_frame_t r;
+        assert_int_equal(can_recv(&a, &r, 1000000), CAN_OK);
+        assert_int_equal(r.id, f.id + 1);
+        assert_int_equal(r.data[0], (uint8_t)i);
+    }
+    pthread_join(th, NULL);
+    assert_int_equal(can_get_stats(&a).tx_frames, 500);
+    assert_int_equal(can_get_stats(&a).rx_frames, 500);
+    can_close(&a);
+    can_close(&b);
+    can_inproc_bus_destroy(bus);
+}
+
+/* A receiver that does not read loses frames past its queue, counted, and the sender never blocks. */
+static void test_full_queue_drops_and_counts(void **state)
+{
+    (void)state;
+    can_inproc_bus_t *bus = can_inproc_bus_create();
+    can_if_t a, b;
+    assert_int_equal(can_inproc_open(&a, bus, "a"), CAN_OK);
+    assert_int_equal(can_inproc_open(&b, bus, "b"), CAN_OK);
+    can_frame_t f = {.id = 0x1, .dlc = 0};
+    for (int i = 0; i < CAN_INPROC_QUEUE_LEN + 10; i++) {
+        assert_int_equal(can_send(&a, &f), CAN_OK);
+    }
+    assert_int_equal(can_inproc_overflows(bus), 10);
+    assert_int_equal(can_get_stats(&b).rx_overflow, 10);
+    can_close(&a);
+    can_close(&b);
+    can_inproc_bus_destroy(bus);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_frames_pass_between_endpoints),
+        cmocka_unit_test(test_request_reply_across_threads),
+        cmocka_unit_test(test_full_queue_drops_and_counts),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
