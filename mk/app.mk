@@ -12,7 +12,7 @@ TESTDIR_EXTRA_SRCS_app := tests/support/test_support.c
 
 # libarmapp: the controller's per-cycle logic, the in-process CAN bus (host, double + asan).
 LIBS += armapp
-LIB_SRCS_armapp := firmware/app/app_ctl.c firmware/app/can_inproc.c firmware/app/ini_patch.c firmware/hal/rt.c
+LIB_SRCS_armapp := firmware/app/app_ctl.c firmware/app/can_inproc.c firmware/app/ini_patch.c
 
 # libarmsimnode: the simulated robot on a CAN endpoint (world + pucks + bus time).
 LIBS += armsimnode
@@ -25,8 +25,6 @@ PROGS += armctl
 PROG_SRCS_armctl := firmware/app/armctl.c
 PROG_LIBS_armctl := $(APP_LIBS)
 PROG_LDLIBS_armctl = $(APP_LDLIBS)
-# firmware/hal/rt.c (the lead's) is only linked here; its 'e2' is set but unused (reported).
-$(foreach v,double asan,$(eval $(BUILD)/$(v)/obj/firmware/hal/rt.o: DIRFLAGS = -Wno-error=unused-but-set-variable))
 
 # armsim: the simulated robot on SocketCAN (vcan0) + LCM.
 PROGS += armsim

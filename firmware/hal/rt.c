@@ -26,9 +26,11 @@ void rt_setup(int priority, rt_setup_t *out)
         e2 = errno;
     }
     if (!out->fifo || !out->memlocked) {
-        snprintf(out->warning, sizeof out->warning, "real-time set-up incomplete:%s%s%s%s; running at normal priority",
+        snprintf(out->warning, sizeof out->warning,
+                 "real-time set-up incomplete:%s%s%s%s%s%s; running at normal priority",
                  out->fifo ? "" : " SCHED_FIFO refused (", out->fifo ? "" : strerror(e1), out->fifo ? "" : ")",
-                 out->memlocked ? "" : " mlockall refused");
+                 out->memlocked ? "" : " mlockall refused (", out->memlocked ? "" : strerror(e2),
+                 out->memlocked ? "" : ")");
     }
 }
 

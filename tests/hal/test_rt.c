@@ -1,0 +1,82 @@
+/* Loop timing statistics: min/mean/max, p99 period and jitter, overruns,
+ * from a synthetic sequence of cycle start times. */
+#include "test_support.h"
+
+#include <stdlib.h>
+
+#include "rt.h"
+
+static void test_summary_of_known_periods(void **state)
+{
+    (void)state;
+    rt_stats_t *s = malloc(sizeof *s);
+    assert_non_null(s);
+    rt_stats_init(s, 2000000); /* 2 ms */
+    int64_t t = 1000000000;
+    rt_stats_cycle_start(s, t);
+    /* 990 periods of exactly 2 ms, 10 of 2.3 ms: p99 is still 2000 µs, jitter p99 0, max 300 µs */
+    for (int k = 0; k < 1000; k++) {
+        int64_t p = k % 100 == 7 ? 2300000 : 2000000;
+        t += p;
+        rt_stats_cycle_start(s, t);
+        rt_stats_cycle_end(s, t, t + 50000, t + 2000000);
+    }
+    rt_summary_t r = rt_stats_summary(s);
+    assert_int_equal(r.cycles, 1000);
+    assert_int_equal(r.overruns, 0);
+    assert_near(r.min_us, 2000.0, 1e-9);
+    assert_near(r.max_us, 2300.0, 1e-9);
+    assert_near(r.mean_us, 2003.0, 1e-9);
+    assert_near(r.p99_us, 2000.5, 1e-9);
+    assert_near(r.jitter_p99_us, 0.0, 1e-9);
+    assert_near(r.jitter_max_us, 300.0, 1e-9);
+    assert_near(r.max_work_us, 50.0, 1e-9);
+    /* 2 % late: p99 moves to the late bin */
+    rt_stats_init(s, 2000000);
+    t = 0;
+    rt_stats_cycle_start(s, t + 1);
+    t = 1;
+    for (int k = 0; k < 1000; k++) {
+        int64_t p = k % 50 == 3 ? 2150000 : 2000000;
+        t += p;
+        rt_stats_cycle_start(s, t);
+        rt_stats_cycle_end(s, t, t + (k == 10 ? 2500000 : 1000), t + 2000000);
+    }
+    r = rt_stats_summary(s);
+    assert_near(r.p99_us, 2150.5, 1e-9);
+    assert_near(r.jitter_p99_us, 150.0, 1e-9);
+    assert_int_equal(r.overruns, 1);
+    free(s);
+}
+
+static void test_sleep_until_is_absolute(void **state)
+{
+    (void)state;
+    int64_t t0 = rt_now_ns();
+    rt_sleep_until_ns(t0 + 3000000);
+    int64_t dt = rt_now_ns() - t0;
+    assert_true(dt >= 3000000);
+    rt_sleep_until_ns(t0); /* a time in the past returns at once */
+    assert_true(rt_now_ns() - t0 < 1000000000);
+}
+
+static void test_setup_reports_what_it_got(void **state)
+{
+    (void)state;
+    rt_setup_t su;
+    rt_setup(10, &su);
+    assert_int_equal(su.priority, 10);
+    if (!su.fifo || !su.memlocked) {
+        assert_true(su.warning[0] != '\0');
+    }
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_summary_of_known_periods),
+        cmocka_unit_test(test_sleep_until_is_absolute),
+        cmocka_unit_test(test_setup_reports_what_it_got),
+    };
+    return cmocka_run_group_tests_name("rt", tests, NULL, NULL);
+}
