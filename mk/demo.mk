@@ -3,13 +3,18 @@
 # elsewhere) in one VM boot, and print a summary table and where the plots are.
 #   lau_wai_line      0.5 m/s, closed loop (Lau & Wai 2002 Figs. 6-8)
 #   lau_wai_policies  Policy 1 / Policy 2 with the fuzzy transition (Figs. 10-11)
-# hubo_debris is not part of it: the humanoid's CAN/pelvis side is not in the
-# HIL programs yet (docs/hil.md).
+#   hubo_debris       Jeong & Lee 2022: 100 seeded debris reaches, arm only vs pelvis
+#                     optimisation. KINEMATIC run (core + ODE debris generator, no CAN):
+#                     the humanoid's pelvis is not yet driven over CAN by armctl/armsim.
 
 .PHONY: demo
-demo: deps $(HIL_BINS) $(BUILD)/bin/lcmlog2csv
+demo: deps $(HIL_BINS) $(BUILD)/bin/lcmlog2csv $(BUILD)/bin/hubo_reach
 	@echo "demo: HIL runs (armsim + armctl over vcan, lcm-logger recording) ..."
 	BUILD=$(BUILD) tools/hil --out $(BUILD)/demo \
 		--set telemetry.joint_state_decimation=5 --set telemetry.ground_truth_decimation=25 \
 		config/scenarios/lau_wai_line.ini:fast_closed config/scenarios/lau_wai_policies.ini
-	@echo "demo: reports and plots in $(BUILD)/demo/*/ (report.json, plots/*.png, lcm_plots/*.png, run.lcmlog)"
+	@echo "demo: hubo_debris, kinematic (no CAN): 100 seeded reaches, arm only vs pelvis optimisation ..."
+	@mkdir -p $(BUILD)/demo/hubo_debris_kinematic
+	@$(BUILD)/bin/hubo_reach --targets 100 --seed 1 --out $(BUILD)/demo/hubo_debris_kinematic
+	@$(HUM_PYTHON) tools/hubo_reach/plot_reach.py $(BUILD)/demo/hubo_debris_kinematic $(BUILD)/demo/hubo_debris_kinematic/hubo_reach.png
+	@echo "demo: reports and plots in $(BUILD)/demo/*/ (report.json, plots/*.png, lcm_plots/*.png, run.lcmlog; hubo_debris_kinematic/summary.json, hubo_reach.png)"
