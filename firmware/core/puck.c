@@ -3,50 +3,54 @@
 #include <stddef.h>
 
 /* Property tables from libbarrett 1.2.4 src/products/property_list.cpp
- * (wam.md §4.4): codes 0-41 are common to every firmware family. */
-static const puck_prop_entry_t puck_table_motor_175[] = {
-    {PUCK_P_VERS, "VERS", 0},
-    {PUCK_P_ROLE, "ROLE", 1},
-    {PUCK_P_SN, "SN", 2},
-    {PUCK_P_ID, "ID", 3},
-    {PUCK_P_ERROR, "ERROR", 4},
-    {PUCK_P_STAT, "STAT", 5},
-    {PUCK_P_ADDR, "ADDR", 6},
-    {PUCK_P_VALUE, "VALUE", 7},
-    {PUCK_P_MODE, "MODE", 8},
-    {PUCK_P_TEMP, "TEMP", 9},
-    {PUCK_P_PTEMP, "PTEMP", 10},
-    {PUCK_P_OTEMP, "OTEMP", 11},
-    {PUCK_P_BAUD, "BAUD", 12},
-    {PUCK_P_LOCK, "LOCK", 13},
-    {PUCK_P_DIG0, "DIG0", 14},
-    {PUCK_P_DIG1, "DIG1", 15},
-    {PUCK_P_FET0, "FET0", 16},
-    {PUCK_P_FET1, "FET1", 17},
-    {PUCK_P_ANA0, "ANA0", 18},
-    {PUCK_P_ANA1, "ANA1", 19},
-    {PUCK_P_THERM, "THERM", 20},
-    {PUCK_P_VBUS, "VBUS", 21},
-    {PUCK_P_IMOTOR, "IMOTOR", 22},
-    {PUCK_P_VLOGIC, "VLOGIC", 23},
-    {PUCK_P_ILOGIC, "ILOGIC", 24},
-    {PUCK_P_SG, "SG", 25},
-    {PUCK_P_GRPA, "GRPA", 26},
-    {PUCK_P_GRPB, "GRPB", 27},
-    {PUCK_P_GRPC, "GRPC", 28},
-    {PUCK_P_CMD, "CMD", 29},
-    {PUCK_P_SAVE, "SAVE", 30},
-    {PUCK_P_LOAD, "LOAD", 31},
-    {PUCK_P_DEF, "DEF", 32},
-    {PUCK_P_FIND, "FIND", 33},
-    {PUCK_P_X0, "X0", 34},
-    {PUCK_P_X1, "X1", 35},
-    {PUCK_P_X2, "X2", 36},
-    {PUCK_P_X3, "X3", 37},
-    {PUCK_P_X4, "X4", 38},
-    {PUCK_P_X5, "X5", 39},
-    {PUCK_P_X6, "X6", 40},
+ * (wam.md §4.4). Codes 0-41 are the same in every firmware family
+ * (motor >= 175, safety >= 61). */
+#define PUCK_PROPS_COMMON_0_41 \
+    {PUCK_P_VERS, "VERS", 0}, \
+    {PUCK_P_ROLE, "ROLE", 1}, \
+    {PUCK_P_SN, "SN", 2}, \
+    {PUCK_P_ID, "ID", 3}, \
+    {PUCK_P_ERROR, "ERROR", 4}, \
+    {PUCK_P_STAT, "STAT", 5}, \
+    {PUCK_P_ADDR, "ADDR", 6}, \
+    {PUCK_P_VALUE, "VALUE", 7}, \
+    {PUCK_P_MODE, "MODE", 8}, \
+    {PUCK_P_TEMP, "TEMP", 9}, \
+    {PUCK_P_PTEMP, "PTEMP", 10}, \
+    {PUCK_P_OTEMP, "OTEMP", 11}, \
+    {PUCK_P_BAUD, "BAUD", 12}, \
+    {PUCK_P_LOCK, "LOCK", 13}, \
+    {PUCK_P_DIG0, "DIG0", 14}, \
+    {PUCK_P_DIG1, "DIG1", 15}, \
+    {PUCK_P_FET0, "FET0", 16}, \
+    {PUCK_P_FET1, "FET1", 17}, \
+    {PUCK_P_ANA0, "ANA0", 18}, \
+    {PUCK_P_ANA1, "ANA1", 19}, \
+    {PUCK_P_THERM, "THERM", 20}, \
+    {PUCK_P_VBUS, "VBUS", 21}, \
+    {PUCK_P_IMOTOR, "IMOTOR", 22}, \
+    {PUCK_P_VLOGIC, "VLOGIC", 23}, \
+    {PUCK_P_ILOGIC, "ILOGIC", 24}, \
+    {PUCK_P_SG, "SG", 25}, \
+    {PUCK_P_GRPA, "GRPA", 26}, \
+    {PUCK_P_GRPB, "GRPB", 27}, \
+    {PUCK_P_GRPC, "GRPC", 28}, \
+    {PUCK_P_CMD, "CMD", 29}, \
+    {PUCK_P_SAVE, "SAVE", 30}, \
+    {PUCK_P_LOAD, "LOAD", 31}, \
+    {PUCK_P_DEF, "DEF", 32}, \
+    {PUCK_P_FIND, "FIND", 33}, \
+    {PUCK_P_X0, "X0", 34}, \
+    {PUCK_P_X1, "X1", 35}, \
+    {PUCK_P_X2, "X2", 36}, \
+    {PUCK_P_X3, "X3", 37}, \
+    {PUCK_P_X4, "X4", 38}, \
+    {PUCK_P_X5, "X5", 39}, \
+    {PUCK_P_X6, "X6", 40}, \
     {PUCK_P_X7, "X7", 41},
+
+static const puck_prop_entry_t puck_table_motor_175[] = {
+    PUCK_PROPS_COMMON_0_41
     {PUCK_P_T, "T", 42},
     {PUCK_P_MT, "MT", 43},
     {PUCK_P_V, "V", 44},
@@ -103,48 +107,7 @@ static const puck_prop_entry_t puck_table_motor_175[] = {
     {PUCK_P_IHIT, "IHIT", 108},
 };
 static const puck_prop_entry_t puck_table_safety_61[] = {
-    {PUCK_P_VERS, "VERS", 0},
-    {PUCK_P_ROLE, "ROLE", 1},
-    {PUCK_P_SN, "SN", 2},
-    {PUCK_P_ID, "ID", 3},
-    {PUCK_P_ERROR, "ERROR", 4},
-    {PUCK_P_STAT, "STAT", 5},
-    {PUCK_P_ADDR, "ADDR", 6},
-    {PUCK_P_VALUE, "VALUE", 7},
-    {PUCK_P_MODE, "MODE", 8},
-    {PUCK_P_TEMP, "TEMP", 9},
-    {PUCK_P_PTEMP, "PTEMP", 10},
-    {PUCK_P_OTEMP, "OTEMP", 11},
-    {PUCK_P_BAUD, "BAUD", 12},
-    {PUCK_P_LOCK, "LOCK", 13},
-    {PUCK_P_DIG0, "DIG0", 14},
-    {PUCK_P_DIG1, "DIG1", 15},
-    {PUCK_P_FET0, "FET0", 16},
-    {PUCK_P_FET1, "FET1", 17},
-    {PUCK_P_ANA0, "ANA0", 18},
-    {PUCK_P_ANA1, "ANA1", 19},
-    {PUCK_P_THERM, "THERM", 20},
-    {PUCK_P_VBUS, "VBUS", 21},
-    {PUCK_P_IMOTOR, "IMOTOR", 22},
-    {PUCK_P_VLOGIC, "VLOGIC", 23},
-    {PUCK_P_ILOGIC, "ILOGIC", 24},
-    {PUCK_P_SG, "SG", 25},
-    {PUCK_P_GRPA, "GRPA", 26},
-    {PUCK_P_GRPB, "GRPB", 27},
-    {PUCK_P_GRPC, "GRPC", 28},
-    {PUCK_P_CMD, "CMD", 29},
-    {PUCK_P_SAVE, "SAVE", 30},
-    {PUCK_P_LOAD, "LOAD", 31},
-    {PUCK_P_DEF, "DEF", 32},
-    {PUCK_P_FIND, "FIND", 33},
-    {PUCK_P_X0, "X0", 34},
-    {PUCK_P_X1, "X1", 35},
-    {PUCK_P_X2, "X2", 36},
-    {PUCK_P_X3, "X3", 37},
-    {PUCK_P_X4, "X4", 38},
-    {PUCK_P_X5, "X5", 39},
-    {PUCK_P_X6, "X6", 40},
-    {PUCK_P_X7, "X7", 41},
+    PUCK_PROPS_COMMON_0_41
     {PUCK_P_ZERO, "ZERO", 42},
     {PUCK_P_PEN, "PEN", 43},
     {PUCK_P_SAFE, "SAFE", 44},
