@@ -10,7 +10,9 @@
 #   make install [DESTDIR=] [PREFIX=] [TARGET=]   programs, configs, docs
 # make test runs: cross/<target> (tools/cross/run-tests), cross/<target>/armctl
 # (tools/cross/armctl-compare: the cross controller on lau_wai_line against the
-# native one) and cortex-m (tools/cross/cortex-m-check).
+# native one, in-process), cross/<target>/hil (tools/cross/hil-compare: the
+# cross controller under qemu-user in the HIL over vcan against the native
+# armsim) and cortex-m (tools/cross/cortex-m-check).
 #
 # Overrides: CROSS_COMPILE (tool prefix, default <target>-), CC (the cross
 # compiler when given on the command line of `make cross`/`make cross-test`),
@@ -62,6 +64,8 @@ CROSS_CC ?= $(CROSS_COMPILE)gcc
 endif
 CROSS_AR ?= $(CROSS_COMPILE)ar
 XBUILD := $(BUILD)/$(TARGET)
+CROSS_CAN_SHIM := $(XBUILD)/lib/qemu_can_filter.so
+CROSS_CAN_SHIM_TEST := $(XBUILD)/tools/qemu_can_filter_test
 CROSS_DEB_ARCH := $(CROSS_DEB_ARCH_$(TARGET))
 CROSS_QEMU := $(or $(CROSS_QEMU_$(TARGET)),qemu-$(firstword $(subst -, ,$(TARGET)))-static)
 # The sysroot: the user's (SYSROOT=...) or one built here from Debian's packages.
@@ -101,7 +105,7 @@ endif
 
 # The build itself is this Makefile again with BUILD=$(XBUILD), the cross
 # compiler (with --sysroot) as CC, and only the double variant.
-cross: cross-sysroot
+cross: cross-sysroot $(CROSS_CAN_SHIM) $(CROSS_CAN_SHIM_TEST)
 	@mkdir -p $(XBUILD)
 	@rm -f $(XBUILD)/.cross-ok
 	+@$(MAKE) --no-print-directory CROSS_INNER=1 BUILD=$(XBUILD) \
@@ -112,6 +116,31 @@ cross: cross-sysroot
 	@printf 'target="%s"\nsysroot="%s"\nqemu="%s"\nfile="%s"\n' '$(TARGET)' '$(CROSS_SYSROOT_ABS)' '$(CROSS_QEMU)' '$(CROSS_FILE_$(TARGET))' >$(XBUILD)/cross.env
 	@touch $(XBUILD)/.cross-ok
 	@echo "cross: $(TARGET): $(words $(CROSS_LIBS)) libraries, $(words $(CROSS_PROGS)) programs, $(words $(foreach d,$(CROSS_TESTDIRS),$(call cross_tests_of,$(d)))) unit tests in $(XBUILD)/"
+
+# qemu-user does not translate the CAN_RAW_FILTER socket option: this
+# LD_PRELOAD library emulates it for cross-built programs on vcan under qemu
+# (tools/cross/qemu-run preloads it; tools/cross/qemu_can_filter.c). Not installed.
+$(CROSS_CAN_SHIM): tools/cross/qemu_can_filter.c | cross-sysroot
+	@mkdir -p $(@D)
+	$(CROSS_CC) --sysroot=$(CROSS_SYSROOT_ABS) $(CSTD) $(OPT) $(WARN) -fPIC -shared -o $@ $< -ldl
+$(CROSS_CAN_SHIM_TEST): tools/cross/qemu_can_filter_test.c | cross-sysroot
+	@mkdir -p $(@D)
+	$(CROSS_CC) --sysroot=$(CROSS_SYSROOT_ABS) $(CSTD) $(OPT) $(WARN) -o $@ $<
+# The same library and its test natively (the test fakes a CAN socket with UDP
+# on 127.0.0.1; make test runs it natively and under qemu-user).
+HOST_CAN_SHIM := $(BUILD)/double/tools/qemu_can_filter.so
+HOST_CAN_SHIM_TEST := $(BUILD)/double/tools/qemu_can_filter_test
+$(HOST_CAN_SHIM): tools/cross/qemu_can_filter.c
+	@mkdir -p $(@D)
+	$(HOST_CC) $(CSTD) $(OPT) $(WARN) -fPIC -shared -o $@ $< -ldl
+$(HOST_CAN_SHIM_TEST): tools/cross/qemu_can_filter_test.c
+	@mkdir -p $(@D)
+	$(HOST_CC) $(CSTD) $(OPT) $(WARN) -o $@ $<
+TEST_BUILD_EXTRA += $(HOST_CAN_SHIM) $(HOST_CAN_SHIM_TEST)
+TEST_LABELS += cross/$(TARGET)/can-filter
+TEST_CMD_cross/$(TARGET)/can-filter := LD_PRELOAD=$(abspath $(HOST_CAN_SHIM)) $(HOST_CAN_SHIM_TEST) && \
+	{ [ -f $(XBUILD)/.cross-ok ] || { echo "FAIL: qemu_can_filter: no complete cross build in $(XBUILD)"; exit 1; }; } && \
+	tools/cross/qemu-run $(XBUILD) $(CROSS_CAN_SHIM_TEST)
 
 cross-test: cross
 	@tools/cross/run-tests $(XBUILD)
@@ -127,6 +156,12 @@ TEST_CMD_cross/$(TARGET) := tools/cross/run-tests $(XBUILD)
 # The cross-built controller on the paper's line, against the native one.
 TEST_LABELS += cross/$(TARGET)/armctl
 TEST_CMD_cross/$(TARGET)/armctl := tools/cross/armctl-compare $(BUILD) $(XBUILD) config/scenarios/lau_wai_line.ini
+# The cross-built controller in the HIL: the whole lau_wai_line at 0.5 m/s
+# closed loop, armctl under qemu-user inside the VM (vm-vcan) against the native
+# armsim over vcan0, LCM recorded; the native bounds, and the figures of the
+# native lockstep run exactly (about 45 s, one VM boot).
+TEST_LABELS += cross/$(TARGET)/hil
+TEST_CMD_cross/$(TARGET)/hil := tools/cross/hil-compare $(BUILD) $(XBUILD) config/scenarios/lau_wai_line.ini:fast_closed
 
 # ---- Cortex-M: firmware/core on the MCU, checked by test vectors ------------
 # cortex-m3: the fixed-point build (no FPU); cortex-m4f: the float build on
