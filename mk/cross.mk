@@ -64,8 +64,6 @@ CROSS_CC ?= $(CROSS_COMPILE)gcc
 endif
 CROSS_AR ?= $(CROSS_COMPILE)ar
 XBUILD := $(BUILD)/$(TARGET)
-CROSS_CAN_SHIM := $(XBUILD)/lib/qemu_can_filter.so
-CROSS_CAN_SHIM_TEST := $(XBUILD)/tools/qemu_can_filter_test
 CROSS_DEB_ARCH := $(CROSS_DEB_ARCH_$(TARGET))
 CROSS_QEMU := $(or $(CROSS_QEMU_$(TARGET)),qemu-$(firstword $(subst -, ,$(TARGET)))-static)
 # The sysroot: the user's (SYSROOT=...) or one built here from Debian's packages.
@@ -105,7 +103,7 @@ endif
 
 # The build itself is this Makefile again with BUILD=$(XBUILD), the cross
 # compiler (with --sysroot) as CC, and only the double variant.
-cross: cross-sysroot $(CROSS_CAN_SHIM) $(CROSS_CAN_SHIM_TEST)
+cross: cross-sysroot
 	@mkdir -p $(XBUILD)
 	@rm -f $(XBUILD)/.cross-ok
 	+@$(MAKE) --no-print-directory CROSS_INNER=1 BUILD=$(XBUILD) \
@@ -117,30 +115,10 @@ cross: cross-sysroot $(CROSS_CAN_SHIM) $(CROSS_CAN_SHIM_TEST)
 	@touch $(XBUILD)/.cross-ok
 	@echo "cross: $(TARGET): $(words $(CROSS_LIBS)) libraries, $(words $(CROSS_PROGS)) programs, $(words $(foreach d,$(CROSS_TESTDIRS),$(call cross_tests_of,$(d)))) unit tests in $(XBUILD)/"
 
-# qemu-user does not translate the CAN_RAW_FILTER socket option: this
-# LD_PRELOAD library emulates it for cross-built programs on vcan under qemu
-# (tools/cross/qemu-run preloads it; tools/cross/qemu_can_filter.c). Not installed.
-$(CROSS_CAN_SHIM): tools/cross/qemu_can_filter.c | cross-sysroot
-	@mkdir -p $(@D)
-	$(CROSS_CC) --sysroot=$(CROSS_SYSROOT_ABS) $(CSTD) $(OPT) $(WARN) -fPIC -shared -o $@ $< -ldl
-$(CROSS_CAN_SHIM_TEST): tools/cross/qemu_can_filter_test.c | cross-sysroot
-	@mkdir -p $(@D)
-	$(CROSS_CC) --sysroot=$(CROSS_SYSROOT_ABS) $(CSTD) $(OPT) $(WARN) -o $@ $<
-# The same library and its test natively (the test fakes a CAN socket with UDP
-# on 127.0.0.1; make test runs it natively and under qemu-user).
-HOST_CAN_SHIM := $(BUILD)/double/tools/qemu_can_filter.so
-HOST_CAN_SHIM_TEST := $(BUILD)/double/tools/qemu_can_filter_test
-$(HOST_CAN_SHIM): tools/cross/qemu_can_filter.c
-	@mkdir -p $(@D)
-	$(HOST_CC) $(CSTD) $(OPT) $(WARN) -fPIC -shared -o $@ $< -ldl
-$(HOST_CAN_SHIM_TEST): tools/cross/qemu_can_filter_test.c
-	@mkdir -p $(@D)
-	$(HOST_CC) $(CSTD) $(OPT) $(WARN) -o $@ $<
-TEST_BUILD_EXTRA += $(HOST_CAN_SHIM) $(HOST_CAN_SHIM_TEST)
-TEST_LABELS += cross/$(TARGET)/can-filter
-TEST_CMD_cross/$(TARGET)/can-filter := LD_PRELOAD=$(abspath $(HOST_CAN_SHIM)) $(HOST_CAN_SHIM_TEST) && \
-	{ [ -f $(XBUILD)/.cross-ok ] || { echo "FAIL: qemu_can_filter: no complete cross build in $(XBUILD)"; exit 1; }; } && \
-	tools/cross/qemu-run $(XBUILD) $(CROSS_CAN_SHIM_TEST)
+# qemu-user does not translate the CAN_RAW_FILTER socket option (ENOPROTOOPT):
+# the SocketCAN backend then applies the same filters in user space
+# (firmware/hal/can_socketcan.c; tests/hal/test_can_socketcan.c runs natively
+# and under qemu-user with the cross unit tests).
 
 cross-test: cross
 	@tools/cross/run-tests $(XBUILD)

@@ -75,6 +75,7 @@ struct can_if {
     char name[32];    /* interface name, for messages */
     can_filter_t filters[CAN_MAX_FILTERS];
     int n_filters;    /* 0 = accept everything */
+    bool user_filters; /* SocketCAN: the kernel refused CAN_RAW_FILTER (ENOPROTOOPT, e.g. under qemu-user): filter here */
     can_stats_t stats;
 };
 
@@ -107,5 +108,10 @@ bool can_frame_valid(const can_frame_t *f);
  * interface does not exist; err (if not NULL) gets a sentence saying which.
  */
 can_err_t can_socketcan_open(can_if_t *c, const char *ifname, char *err, int errlen);
+/**
+ * Wraps an already open and bound raw CAN socket fd (e.g. handed over by a
+ * supervising process) as a SocketCAN endpoint named name; close() closes fd.
+ */
+can_err_t can_socketcan_attach(can_if_t *c, int fd, const char *name);
 
 #endif

@@ -75,6 +75,10 @@ static can_err_t sc_recv(can_if_t *c, can_frame_t *f, int64_t timeout_us)
         if ((k.can_id & (CAN_EFF_FLAG | CAN_RTR_FLAG | CAN_ERR_FLAG)) != 0 || k.can_dlc > 8) {
             continue; /* not a classical data frame with a standard ID */
         }
+        if (c->user_filters && !can_filters_accept(c->filters, c->n_filters, k.can_id & CAN_SFF_MASK)) {
+            c->stats.rx_filtered++;
+            continue; /* what the kernel filter would have dropped */
+        }
         memset(f, 0, sizeof *f);
         f->id = k.can_id & CAN_SFF_MASK;
         f->dlc = k.can_dlc;
@@ -95,7 +99,14 @@ static can_err_t sc_set_filters(can_if_t *c, const can_filter_t *flt, int n)
         k[0].can_mask = 0;
         n = 1;
     }
+    c->user_filters = false;
     if (setsockopt(c->fd, SOL_CAN_RAW, CAN_RAW_FILTER, k, (socklen_t)(sizeof k[0] * (size_t)n)) != 0) {
+        if (errno == ENOPROTOOPT) {
+            /* qemu-user (Debian's 7.2) does not emulate CAN_RAW_FILTER: apply the
+             * same filters in sc_recv instead (the loopback backend's code) */
+            c->user_filters = true;
+            return CAN_OK;
+        }
         c->sys_errno = errno;
         return CAN_E_IO;
     }
@@ -165,6 +176,19 @@ can_err_t can_socketcan_open(can_if_t *c, const char *ifname, char *err, int err
         }
         close(fd);
         return CAN_E_IO;
+    }
+    c->fd = fd;
+    c->ops = &sc_ops;
+    return CAN_OK;
+}
+
+can_err_t can_socketcan_attach(can_if_t *c, int fd, const char *name)
+{
+    memset(c, 0, sizeof *c);
+    c->fd = -1;
+    snprintf(c->name, sizeof c->name, "%s", name ? name : "fd");
+    if (fd < 0) {
+        return CAN_E_ARG;
     }
     c->fd = fd;
     c->ops = &sc_ops;
