@@ -60,7 +60,20 @@ typedef struct {
     int rt_priority;
     const char *sim_config;
     bool quiet;
+    const char *faults[16]; /* --fault KEY=VALUE (docs/faults.md) */
+    int n_faults;
 } args_t;
+
+/* Controller-side fault injection (--fault; the simulator-side keys go to sim_fault_parse). */
+enum { FI_GOAL_NONE = 0, FI_GOAL_NAN, FI_GOAL_INF, FI_GOAL_OUT_OF_WORKSPACE, FI_GOAL_UNREACHABLE };
+typedef struct {
+    int64_t start_cycle;    /* the control cycle the injection happens in (-1: none) */
+    bool estop;             /* operator E-stop (the ARM_OPERATOR_CMD path) */
+    int goal;               /* FI_GOAL_*: a bad goal through the ARM_GOAL handler */
+    bool kill;              /* SIGKILL to this process after that cycle's torques are sent */
+    double reply_timeout_s; /* > 0: lockstep position-reply timeout (default 1 s, libbarrett's) */
+    bool any_ctl_key;
+} ctl_fault_t;
 
 static volatile sig_atomic_t g_stop;
 
@@ -76,7 +89,7 @@ static void usage(void)
             "usage: armctl (--scenario FILE | --robot FILE) [--controller FILE] [--can IFACE|inproc]\n"
             "              [--mode lockstep|realtime] [--rate HZ] [--duration S] [--lcm-url URL | --no-lcm]\n"
             "              [--summary FILE.json] [--trace FILE.csv] [--trace-decimation N] [--rt-priority P]\n"
-            "              [--sim-config FILE] [--quiet]\n");
+            "              [--sim-config FILE] [--quiet] [--fault KEY=VALUE ...]\n");
 }
 
 static int parse_args(int argc, char **argv, args_t *a)
@@ -107,6 +120,15 @@ static int parse_args(int argc, char **argv, args_t *a)
         ARG("--trace", trace)
         ARG("--sim-config", sim_config)
 #undef ARG
+        if (strcmp(k, "--fault") == 0 && v != NULL) {
+            if (a->n_faults >= 16) {
+                fprintf(stderr, "armctl: at most 16 --fault options\n");
+                return -1;
+            }
+            a->faults[a->n_faults++] = v;
+            i++;
+            continue;
+        }
         if (strcmp(k, "--no-lcm") == 0) {
             a->no_lcm = true;
             continue;
@@ -173,6 +195,11 @@ static void *plant_main(void *arg)
     atomic_store(&pl->ready, 1);
     while (!atomic_load(&pl->stop)) {
         sim_node_run(&pl->node, 20000);
+        if (pl->node.stopped) {
+            /* fault sim_stop: the robot's side of the bus is dead from here on */
+            struct timespec ts = {0, 1000000};
+            nanosleep(&ts, NULL);
+        }
     }
     return NULL;
 }
@@ -534,6 +561,7 @@ static void post_fault(telem_t *T, const app_ctl_t *a, const app_fault_event_t *
 #define FAULT_LOG_MAX 32
 typedef struct {
     double t_s;
+    uint32_t cycle;
     app_fault_t code;
     int severity;
     char text[APP_REASON_LEN];
@@ -548,6 +576,7 @@ static void log_fault(const app_ctl_t *a, const app_fault_event_t *fe)
     }
     fault_log_t *f = &g_faults[g_n_faults++];
     f->t_s = a->t_s;
+    f->cycle = a->cycle;
     f->code = fe->code;
     f->severity = fe->severity;
     snprintf(f->text, sizeof f->text, "%s", fe->text);
@@ -613,6 +642,137 @@ static int goal_from_lcm(const armlcm_cartesian_goal_t *m, app_goal_t *g, char *
     return 0;
 }
 
+/* ---- fault injection (--fault, docs/faults.md) ---------------------------------- */
+
+/* What the loop saw, for the report: cycles are app.cycle numbers (1 = the first control cycle). */
+static struct {
+    int64_t inject_cycle;          /* the cycle a controller-side injection happened in */
+    int64_t first_fault_cycle;     /* first cycle that ended in FAULT or ESTOP */
+    int first_fault_state;
+    int64_t link_first_miss_cycle; /* first cycle of the run of missed replies that led to the fault */
+    int64_t safe_cycle;            /* cycle the pucks were commanded IDLE (torques zero) */
+    int64_t refused_goal_cycle;    /* cycle the injected goal was refused */
+} g_fi = {-1, -1, 0, -1, -1, -1};
+
+static const lcm_link_t *g_summary_link; /* for the summary's LCM counters */
+
+static int ctl_fault_parse(ctl_fault_t *cf, const char *kv, double rate_hz, char *err, size_t errlen)
+{
+    const char *eq = strchr(kv, '=');
+    if (eq == NULL) {
+        snprintf(err, errlen, "fault '%s' is not key=value", kv);
+        return -1;
+    }
+    size_t kl = (size_t)(eq - kv);
+    const char *v = eq + 1;
+    char *end;
+    double x = strtod(v, &end);
+    bool num = end != v && *end == '\0' && isfinite(x);
+    if (kl == 7 && strncmp(kv, "start_s", kl) == 0) {
+        if (!num || x < 0) {
+            snprintf(err, errlen, "fault start_s = '%s': not a time >= 0 s", v);
+            return -1;
+        }
+        cf->start_cycle = (int64_t)llround(x * rate_hz);
+        if (cf->start_cycle < 1) {
+            cf->start_cycle = 1;
+        }
+        return 2; /* shared with the simulator */
+    }
+    if ((kl == 5 && strncmp(kv, "estop", kl) == 0) || (kl == 8 && strncmp(kv, "ctl_kill", kl) == 0)) {
+        if (!num || (x != 0 && x != 1)) {
+            snprintf(err, errlen, "fault %.*s = '%s': not 0 or 1", (int)kl, kv, v);
+            return -1;
+        }
+        if (kl == 5) {
+            cf->estop = x != 0;
+        } else {
+            cf->kill = x != 0;
+        }
+        cf->any_ctl_key = true;
+        return 0;
+    }
+    if (kl == 15 && strncmp(kv, "reply_timeout_s", kl) == 0) {
+        if (!num || !(x >= 1e-4 && x <= 10)) {
+            snprintf(err, errlen, "fault reply_timeout_s = '%s': not in [1e-4, 10] s", v);
+            return -1;
+        }
+        cf->reply_timeout_s = x;
+        return 0;
+    }
+    if (kl == 4 && strncmp(kv, "goal", kl) == 0) {
+        static const char *const names[] = {"", "nan", "inf", "out_of_workspace", "unreachable"};
+        for (int i = 1; i < 5; i++) {
+            if (strcmp(v, names[i]) == 0) {
+                cf->goal = i;
+                cf->any_ctl_key = true;
+                return 0;
+            }
+        }
+        snprintf(err, errlen, "fault goal = '%s': not nan, inf, out_of_workspace or unreachable", v);
+        return -1;
+    }
+    return 1;
+}
+
+/* An ARM_GOAL message through the controller's own handler (what the loop does with a decoded goal). */
+static void handle_goal(telem_t *T, app_ctl_t *app, const armlcm_cartesian_goal_t *m, bool *refused)
+{
+    char why[APP_REASON_LEN];
+    app_goal_t g;
+    *refused = false;
+    if (goal_from_lcm(m, &g, why, sizeof why) != 0) {
+        app_fault_event_t fe = {app->cycle, APP_FAULT_GOAL_REFUSED, 1, g.goal_id, ""};
+        snprintf(fe.text, sizeof fe.text, "%s", why);
+        post_fault(T, app, &fe);
+        log_fault(app, &fe);
+        post_traj(T, app, ARMLCM_TRAJECTORY_STATUS_T_STATE_REJECTED, g.goal_id, why);
+        app->met.goals_refused++;
+        *refused = true;
+    } else if (app_ctl_submit_goal(app, &g, why, sizeof why) != 0) {
+        post_traj(T, app, ARMLCM_TRAJECTORY_STATUS_T_STATE_REJECTED, g.goal_id, why);
+        *refused = true;
+    }
+}
+
+/* The bad goals of the fault scenarios: base frame, 0.1 m/s, the controller's configured policy. */
+static void bad_goal(int kind, const app_ctl_t *app, armlcm_cartesian_goal_t *m)
+{
+    memset(m, 0, sizeof *m);
+    m->goal_id = 900 + kind;
+    m->kind = ARMLCM_CARTESIAN_GOAL_T_KIND_POSE;
+    m->frame = ARMLCM_CARTESIAN_GOAL_T_FRAME_BASE;
+    m->speed_m_s = 0.1;
+    m->loop = ARMLCM_CARTESIAN_GOAL_T_LOOP_CLOSED;
+    m->fixed_joint = ARMLCM_CARTESIAN_GOAL_T_FIXED_JOINT_AUTO;
+    m->policy = ARMLCM_CARTESIAN_GOAL_T_POLICY_FIXED;
+    m->target.quat_wxyz[0] = 1;
+    m->start.quat_wxyz[0] = 1;
+    for (int i = 0; i < 3; i++) {
+        m->target.position_m[i] = app->tool_p[i];
+    }
+    switch (kind) {
+    case FI_GOAL_NAN:
+        m->target.position_m[0] = NAN;
+        break;
+    case FI_GOAL_INF:
+        m->target.position_m[2] = INFINITY;
+        break;
+    case FI_GOAL_OUT_OF_WORKSPACE:
+        /* 3 m from the shoulder: beyond every arm's reach (the WAM's is ~1 m) */
+        m->target.position_m[0] = 3.0;
+        m->target.position_m[1] = 0.0;
+        m->target.position_m[2] = 0.5;
+        break;
+    default:
+        /* inside the reach sphere but through the base: no configuration within the joint limits */
+        m->target.position_m[0] = 0.0;
+        m->target.position_m[1] = 0.0;
+        m->target.position_m[2] = 0.05;
+        break;
+    }
+}
+
 /* ---- main -------------------------------------------------------------------- */
 
 static int write_summary(const char *path, const args_t *A, const app_ctl_t *a, const rt_stats_t *rs,
@@ -643,11 +803,42 @@ static int write_summary(const char *path, const args_t *A, const app_ctl_t *a, 
             (unsigned long long)wb->stats.lost_replies, (unsigned long long)wb->stats.late_replies,
             (unsigned long long)wb->stats.retries);
     fprintf(f, "  \"can_torque_saturations\": %llu,\n", (unsigned long long)wb->stats.saturated);
+    fprintf(f, "  \"can_degraded_cycles\": %llu,\n  \"can_max_consecutive_miss\": %d,\n",
+            (unsigned long long)wb->stats.degraded_cycles, wb->stats.max_consecutive_miss);
+    fprintf(f, "  \"miss_cycles_fault\": %d,\n", wb->cfg ? wb->cfg->miss_cycles_fault : 0);
+    if (g_summary_link != NULL) {
+        /* the inbound LCM channels: what arrived, what was accepted, what lcm_link rejected */
+        static const lcm_link_channel_t in_ch[] = {LCM_CH_GOAL, LCM_CH_OPERATOR_CMD, LCM_CH_SCENE, LCM_CH_PELVIS_CMD};
+        static const char *const in_name[] = {"ARM_GOAL", "ARM_OPERATOR_CMD", "ARM_SCENE", "ARM_PELVIS_CMD"};
+        fprintf(f, "  \"lcm_inbound\": {");
+        for (int c = 0; c < 4; c++) {
+            lcm_link_channel_counts_t cc;
+            lcm_link_channel_counts(g_summary_link, in_ch[c], &cc);
+            int64_t rej = 0;
+            for (int r = 0; r < AW_N_REASONS; r++) {
+                rej += cc.rejected[r];
+            }
+            fprintf(f, "%s\"%s\": {\"received\": %lld, \"accepted\": %lld, \"rejected\": %lld}", c ? ", " : "",
+                    in_name[c], (long long)cc.received, (long long)cc.accepted, (long long)rej);
+        }
+        lcm_link_tx_counts_t tc;
+        lcm_link_tx_counts(g_summary_link, &tc);
+        fprintf(f, "},\n  \"lcm_rx_dropped_full\": %lld,\n  \"lcm_tx_dropped_full\": %lld,\n",
+                (long long)tc.rx_dropped_full, (long long)tc.tx_dropped_full);
+    }
+    fprintf(f,
+            "  \"fault_inject_cycle\": %lld,\n  \"first_fault_cycle\": %lld,\n  \"first_fault_state\": \"%s\",\n"
+            "  \"link_first_miss_cycle\": %lld,\n  \"safe_cycle\": %lld,\n  \"refused_goal_cycle\": %lld,\n",
+            (long long)g_fi.inject_cycle, (long long)g_fi.first_fault_cycle,
+            g_fi.first_fault_cycle >= 0 ? supervisor_state_name((sup_state_t)g_fi.first_fault_state) : "",
+            (long long)g_fi.link_first_miss_cycle, (long long)g_fi.safe_cycle, (long long)g_fi.refused_goal_cycle);
     (void)A;
     fprintf(f, "  \"faults\": [");
     for (int k = 0; k < g_n_faults; k++) {
-        fprintf(f, "%s{\"t_s\": %.4f, \"code\": %d, \"name\": \"%s\", \"severity\": %d, \"text\": ", k ? ", " : "",
-                g_faults[k].t_s, (int)g_faults[k].code, app_fault_name(g_faults[k].code), g_faults[k].severity);
+        fprintf(f,
+                "%s{\"t_s\": %.4f, \"cycle\": %u, \"code\": %d, \"name\": \"%s\", \"severity\": %d, \"text\": ",
+                k ? ", " : "", g_faults[k].t_s, (unsigned)g_faults[k].cycle, (int)g_faults[k].code,
+                app_fault_name(g_faults[k].code), g_faults[k].severity);
         json_string(f, g_faults[k].text);
         fprintf(f, "}");
     }
@@ -761,12 +952,36 @@ int main(int argc, char **argv)
         int miss = (int)lround(0.01 * P.rate_hz);
         bus.miss_cycles_fault = bus.miss_cycles_fault > miss ? bus.miss_cycles_fault : miss;
     }
+    static ctl_fault_t CF;
+    static sim_fault_t SF;
+    CF.start_cycle = -1;
+    SF.start_step = -1;
+    for (int k = 0; k < A.n_faults; k++) {
+        int cr = ctl_fault_parse(&CF, A.faults[k], P.rate_hz, err, sizeof err);
+        int sr = cr == -1 ? 1 : sim_fault_parse(&SF, A.faults[k], P.rate_hz, err, sizeof err);
+        if (cr == -1 || sr == -1) {
+            fprintf(stderr, "armctl: --fault %s: %s\n", A.faults[k], err);
+            return 2;
+        }
+        if (cr == 1 && sr == 0 && !inproc_can) {
+            fprintf(stderr, "armctl: --fault %s acts in the simulator: give it to armsim (or use --can inproc)\n",
+                    A.faults[k]);
+            return 2;
+        }
+        if (cr == 1 && sr == 1) {
+            fprintf(stderr, "armctl: --fault %s: unknown fault key\n", A.faults[k]);
+            return 2;
+        }
+    }
     if (lockstep) {
         /* the simulator answers when it has stepped, however slowly (a VM under TCG): libbarrett's 1 s */
         bus.position_timeout_s = 1.0;
         bus.position_retries = 0;
         bus.property_timeout_s = 0.2;
         bus.heartbeat_timeout_s = fmax(bus.heartbeat_timeout_s, 5.0);
+        if (CF.reply_timeout_s > 0) {
+            bus.position_timeout_s = CF.reply_timeout_s;
+        }
     }
 
     /* the start configuration = where the (simulated) arm rests: the zeroing home */
@@ -832,6 +1047,7 @@ int main(int argc, char **argv)
         sn->period_s = 1.0 / P.rate_hz;
         sn->lockstep = lockstep;
         sn->auto_activate = have_scn ? scn.auto_activate : true;
+        sn->fault = SF;
         memcpy(sn->q0, q0d, sizeof(double) * (size_t)model.n_joints);
         if (have_scn) {
             double prev[3];
@@ -893,6 +1109,7 @@ int main(int argc, char **argv)
         return 4;
     }
     snprintf(T.robot, sizeof T.robot, "%s", model.name);
+    g_summary_link = T.link;
 
     /* ---- start-up sequence ---- */
     static wam_bus_t wb;
@@ -958,6 +1175,7 @@ int main(int argc, char **argv)
             }
         }
         int n_sched = 0;
+        int64_t miss_start = -1;
         double t_done = -1;
         double t_fault = -1;
         int64_t next = rt_now_ns() + period_ns;
@@ -974,20 +1192,11 @@ int main(int argc, char **argv)
             /* operator commands and goals from LCM (validated by lcm_link) */
             lcm_link_rx_msg_t msg;
             for (int k = 0; k < 8 && lcm_link_rx_pop(T.link, &msg); k++) {
-                char why[APP_REASON_LEN];
                 if (msg.channel == LCM_CH_OPERATOR_CMD) {
                     app_ctl_command(&app, (app_cmd_t)msg.u.op.command, msg.u.op.source);
                 } else if (msg.channel == LCM_CH_GOAL) {
-                    app_goal_t g;
-                    if (goal_from_lcm(&msg.u.goal, &g, why, sizeof why) != 0) {
-                        app_fault_event_t fe = {app.cycle, APP_FAULT_GOAL_REFUSED, 1, g.goal_id, ""};
-                        snprintf(fe.text, sizeof fe.text, "%s", why);
-                        post_fault(&T, &app, &fe);
-                        post_traj(&T, &app, ARMLCM_TRAJECTORY_STATUS_T_STATE_REJECTED, g.goal_id, why);
-                        app.met.goals_refused++;
-                    } else if (app_ctl_submit_goal(&app, &g, why, sizeof why) != 0) {
-                        post_traj(&T, &app, ARMLCM_TRAJECTORY_STATUS_T_STATE_REJECTED, g.goal_id, why);
-                    }
+                    bool refused;
+                    handle_goal(&T, &app, &msg.u.goal, &refused);
                 }
             }
             /* the scenario's goals, once the arm has settled */
@@ -1005,6 +1214,24 @@ int main(int argc, char **argv)
                 }
             }
 
+            /* controller-side fault injection, at the start of cycle CF.start_cycle */
+            int64_t this_cycle = (int64_t)app.cycle + 1;
+            if (CF.start_cycle >= 0 && this_cycle == CF.start_cycle && CF.any_ctl_key) {
+                g_fi.inject_cycle = this_cycle;
+                if (CF.estop) {
+                    (void)app_ctl_command(&app, APP_CMD_ESTOP, "fault-injection");
+                }
+                if (CF.goal != FI_GOAL_NONE) {
+                    armlcm_cartesian_goal_t bg;
+                    bool refused;
+                    bad_goal(CF.goal, &app, &bg);
+                    handle_goal(&T, &app, &bg, &refused);
+                    if (refused) {
+                        g_fi.refused_goal_cycle = this_cycle;
+                    }
+                }
+            }
+
             (void)wam_bus_request_positions(&wb);
             real_t q[CHAIN_MAX_JOINTS];
             wam_link_status_t ls = wam_bus_collect_positions(&wb, q);
@@ -1015,9 +1242,28 @@ int main(int argc, char **argv)
                 if (!held) {
                     (void)wam_bus_safe_hold(&wb);
                     held = true;
+                    g_fi.safe_cycle = (int64_t)app.cycle;
                 }
             }
+            if (ls != WAM_LINK_OK) {
+                if (miss_start < 0) {
+                    miss_start = (int64_t)app.cycle;
+                }
+            } else {
+                miss_start = -1;
+            }
+            if (g_fi.first_fault_cycle < 0 && (app.sup.state == SUP_FAULT || app.sup.state == SUP_ESTOP)) {
+                g_fi.first_fault_cycle = (int64_t)app.cycle;
+                g_fi.first_fault_state = (int)app.sup.state;
+                g_fi.link_first_miss_cycle = miss_start;
+            }
             (void)wam_bus_send_torques(&wb, out.tau_nm);
+            if (CF.kill && this_cycle == CF.start_cycle) {
+                fprintf(stderr, "armctl: fault injection: killing myself (SIGKILL) after cycle %lld\n",
+                        (long long)this_cycle);
+                fflush(stderr);
+                raise(SIGKILL);
+            }
 
             int64_t end = rt_now_ns();
             rt_stats_cycle_end(&rs, start, end, lockstep ? start + (int64_t)1e12 : next + period_ns);
@@ -1079,7 +1325,9 @@ int main(int argc, char **argv)
                 if (t_fault < 0) {
                     t_fault = app.t_s;
                 }
-                if (app.t_s - t_fault >= 0.5) {
+                /* a dead link answers nothing: 50 ms of waiting for it is enough (each cycle waits the
+                 * reply timeout, up to 1 s in lockstep) */
+                if (app.t_s - t_fault >= (wb.status == WAM_LINK_FAULT ? 0.05 : 0.5)) {
                     status = "fault";
                     break;
                 }

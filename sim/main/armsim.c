@@ -6,11 +6,15 @@
  *
  *   armsim --scenario FILE [--can vcan0] [--mode lockstep|realtime]
  *          [--lcm-url URL | --no-lcm] [--summary FILE.json] [--ready-file FILE]
- *          [--idle-exit S] [--sim-config FILE]
+ *          [--idle-exit S] [--sim-config FILE] [--fault KEY=VALUE ...]
  *
  * It runs until SIGINT/SIGTERM or until no frame has arrived for --idle-exit
  * seconds (default 3) after the controller started stepping it; then it
  * writes the summary (bus load, ground-truth path error, safety faults).
+ *
+ * --fault KEY=VALUE (repeatable; sim_fault_parse in sim_node.h, docs/faults.md) injects a fault on
+ * the robot's side of the bus; sim_stop=1 makes armsim kill itself with SIGKILL at start_s
+ * (the simulator dies mid-motion: no summary, no clean-up, exactly as kill -9).
  */
 #include <math.h>
 #include <signal.h>
@@ -140,7 +144,8 @@ static void on_step(void *user, sim_node_t *sn)
 static void usage(void)
 {
     fprintf(stderr, "usage: armsim --scenario FILE [--can vcan0] [--mode lockstep|realtime] [--lcm-url URL | --no-lcm]\n"
-                    "              [--summary FILE.json] [--ready-file FILE] [--idle-exit S] [--sim-config FILE]\n");
+                    "              [--summary FILE.json] [--ready-file FILE] [--idle-exit S] [--sim-config FILE]\n"
+                    "              [--fault KEY=VALUE ...]\n");
 }
 
 int main(int argc, char **argv)
@@ -149,6 +154,8 @@ int main(int argc, char **argv)
     const char *simcfg = NULL;
     bool no_lcm = false;
     double idle_exit = 3.0;
+    const char *faults[16];
+    int n_faults = 0;
     for (int i = 1; i < argc; i++) {
         const char *k = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
         if (strcmp(k, "--no-lcm") == 0) {
@@ -175,6 +182,12 @@ int main(int argc, char **argv)
             simcfg = v;
         } else if (strcmp(k, "--idle-exit") == 0) {
             idle_exit = atof(v);
+        } else if (strcmp(k, "--fault") == 0) {
+            if (n_faults >= 16) {
+                fprintf(stderr, "armsim: at most 16 --fault options\n");
+                return 2;
+            }
+            faults[n_faults++] = v;
         } else {
             fprintf(stderr, "armsim: unknown option '%s'\n", k);
             usage();
@@ -272,6 +285,14 @@ int main(int argc, char **argv)
     memcpy(sn.q0, q0, sizeof q0);
     sn.on_step = on_step;
     sn.on_step_user = &gp;
+    sn.fault.start_step = -1;
+    for (int k = 0; k < n_faults; k++) {
+        int fr = sim_fault_parse(&sn.fault, faults[k], scn.rate_hz, err, sizeof err);
+        if (fr != 0) {
+            fprintf(stderr, "armsim: --fault %s: %s\n", faults[k], fr > 0 ? "not a simulator fault key" : err);
+            return 2;
+        }
+    }
     {
         real_t qr[CHAIN_MAX_JOINTS];
         for (int i = 0; i < model.n_joints; i++) {
@@ -305,6 +326,12 @@ int main(int argc, char **argv)
             lockstep ? "lockstep" : "realtime", scn.rate_hz);
     while (!g_stop) {
         sim_node_run(&sn, 20000);
+        if (sn.stopped) {
+            fprintf(stderr, "armsim: fault injection: killing myself (SIGKILL) after world step %lld\n",
+                    (long long)sn.steps);
+            fflush(stderr);
+            raise(SIGKILL);
+        }
         lcm_link_rx_msg_t msg;
         while (lcm_link_rx_pop(gp.link, &msg)) {
             if (msg.channel != LCM_CH_OPERATOR_CMD) {

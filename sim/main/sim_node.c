@@ -2,6 +2,7 @@
 
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <time.h>
 
@@ -61,6 +62,79 @@ static void tool_point(const sim_node_t *sn, const double *q, double p[3])
     }
 }
 
+static int fault_number(const char *v, double lo, double hi, double *x)
+{
+    char *end;
+    *x = strtod(v, &end);
+    return (end != v && *end == '\0' && isfinite(*x) && *x >= lo && *x <= hi) ? 0 : -1;
+}
+
+int sim_fault_parse(sim_fault_t *f, const char *kv, double rate_hz, char *err, size_t errlen)
+{
+    const char *eq = strchr(kv, '=');
+    if (eq == NULL) {
+        snprintf(err, errlen, "fault '%s' is not key=value", kv);
+        return -1;
+    }
+    char key[48];
+    snprintf(key, sizeof key, "%.*s", (int)(eq - kv) < 47 ? (int)(eq - kv) : 47, kv);
+    const char *v = eq + 1;
+    double x = 0;
+    static const struct {
+        const char *key;
+        double lo, hi;
+    } keys[] = {{"start_s", 0, 1e6},          {"can_drop_pct", 0, 100},      {"can_delay_ms", 0, 1000},
+                {"silence_puck", 1, 31},      {"pendant_estop", 0, 1},       {"sim_stop", 0, 1},
+                {"heartbeat_timeout_s", 1e-4, 60}, {"lockstep_stall_s", 1e-3, 60}, {"seed", 0, 4294967295.0},
+                {"torque_limit_frac", 1e-3, 1}};
+    int k = -1;
+    for (int i = 0; i < (int)(sizeof keys / sizeof keys[0]); i++) {
+        if (strcmp(key, keys[i].key) == 0) {
+            k = i;
+        }
+    }
+    if (k < 0) {
+        return 1;
+    }
+    if (fault_number(v, keys[k].lo, keys[k].hi, &x) != 0) {
+        snprintf(err, errlen, "fault %s = '%s': not a number in [%g, %g]", key, v, keys[k].lo, keys[k].hi);
+        return -1;
+    }
+    switch (k) {
+    case 0:
+        f->start_step = (int64_t)llround(x * rate_hz);
+        break;
+    case 1:
+        f->drop_frac = x / 100.0;
+        break;
+    case 2:
+        f->delay_us = (int64_t)llround(x * 1e3);
+        break;
+    case 3:
+        f->silence_node = (int)x;
+        break;
+    case 4:
+        f->pendant_estop = x != 0;
+        break;
+    case 5:
+        f->stop = x != 0;
+        break;
+    case 6:
+        f->heartbeat_timeout_s = x;
+        break;
+    case 7:
+        f->lockstep_stall_s = x;
+        break;
+    case 8:
+        f->seed = (uint32_t)x;
+        break;
+    default:
+        f->torque_limit_frac = x;
+        break;
+    }
+    return 0;
+}
+
 int sim_node_init(sim_node_t *sn, can_if_t *c, char *err, size_t errlen)
 {
     sn->can = c;
@@ -87,6 +161,15 @@ int sim_node_init(sim_node_t *sn, can_if_t *c, char *err, size_t errlen)
     bus_time_cycle_init(&sn->cyc, sn->bus->bitrate_bit_s, (int64_t)llround(sn->period_s * 1e9));
     tool_point(sn, sn->q0, sn->prev_tool);
     sn->gt_limit_margin_min_rad = 1e9;
+    sn->fault_active = false;
+    sn->stopped = false;
+    sn->stalled = false;
+    sn->fault_step = -1;
+    sn->idle_step = -1;
+    sn->last_getp_step = -1;
+    sn->stall_step = -1;
+    sn->rng = sn->fault.seed ? sn->fault.seed : 0x2545F491u;
+    sn->dq_head = sn->dq_n = 0;
     return 0;
 }
 
@@ -96,13 +179,98 @@ void sim_node_close(sim_node_t *sn)
     sn->w = NULL;
 }
 
+static void send_now(sim_node_t *sn, const can_frame_t *f)
+{
+    if (can_send(sn->can, f) == CAN_OK) {
+        sn->frames_tx++;
+    }
+    (void)bus_time_cycle_add(&sn->cyc, f);
+}
+
+/* xorshift32: a reproducible drop pattern (the seed is in the scenario) */
+static double fault_uniform(sim_node_t *sn)
+{
+    uint32_t x = sn->rng;
+    x ^= x << 13;
+    x ^= x >> 17;
+    x ^= x << 5;
+    sn->rng = x;
+    return (double)x / 4294967296.0;
+}
+
 static void send_all(sim_node_t *sn, const can_frame_t *out, int k)
 {
     for (int i = 0; i < k; i++) {
-        if (can_send(sn->can, &out[i]) == CAN_OK) {
-            sn->frames_tx++;
+        const can_frame_t *f = &out[i];
+        if (sn->fault_active) {
+            if (sn->fault.silence_node > 0 && puck_id_from(f->id) == sn->fault.silence_node) {
+                sn->fault_silenced++;
+                continue;
+            }
+            if (sn->fault.drop_frac > 0 && fault_uniform(sn) < sn->fault.drop_frac) {
+                sn->fault_dropped++;
+                continue;
+            }
+            if (sn->fault.delay_us > 0) {
+                if (sn->dq_n >= SIM_FAULT_DELAY_SLOTS) {
+                    sn->fault_dropped++; /* the delay line is full: the frame is lost */
+                    continue;
+                }
+                int slot = (sn->dq_head + sn->dq_n) % SIM_FAULT_DELAY_SLOTS;
+                sn->dq[slot] = *f;
+                sn->dq_due_us[slot] = wall_us() + sn->fault.delay_us;
+                sn->dq_n++;
+                sn->fault_delayed++;
+                continue;
+            }
         }
-        (void)bus_time_cycle_add(&sn->cyc, &out[i]);
+        send_now(sn, f);
+    }
+}
+
+/* Sends the delayed frames that are due; returns the wall time (µs) until the next one (-1: none). */
+static int64_t flush_delayed(sim_node_t *sn)
+{
+    int64_t now = wall_us();
+    while (sn->dq_n > 0 && sn->dq_due_us[sn->dq_head] <= now) {
+        send_now(sn, &sn->dq[sn->dq_head]);
+        sn->dq_head = (sn->dq_head + 1) % SIM_FAULT_DELAY_SLOTS;
+        sn->dq_n--;
+    }
+    return sn->dq_n > 0 ? sn->dq_due_us[sn->dq_head] - now : -1;
+}
+
+/* After the injection: the first step at which some puck left TORQUE (the arm brakes: the safe state). */
+static void note_idle(sim_node_t *sn)
+{
+    if (!sn->fault_active || sn->idle_step >= 0) {
+        return;
+    }
+    int mode_code = puck_prop_code(PUCK_TABLE_MOTOR_175, PUCK_P_MODE);
+    for (int i = 0; i < sn->pk.n && mode_code >= 0; i++) {
+        if (sn->pk.p[i].props[mode_code] != PUCK_MODE_TORQUE) {
+            sn->idle_step = (int64_t)sn->steps;
+            return;
+        }
+    }
+}
+
+static void fault_start(sim_node_t *sn)
+{
+    sn->fault_active = true;
+    sn->fault_step = (int64_t)sn->steps;
+    if (sn->fault.pendant_estop) {
+        safety_module_estop(&sn->pk.sm);
+    }
+    if (sn->fault.torque_limit_frac > 0) {
+        /* a torque limit the arm's motion exceeds: the safety module's TL2 (puck torque counts) lowered */
+        int tl2 = puck_prop_code(PUCK_TABLE_SAFETY_61, PUCK_P_TL2);
+        if (tl2 >= 0 && tl2 < 128) {
+            sn->pk.sm.ram[tl2] = (int32_t)llround(sn->fault.torque_limit_frac * (double)sn->pk.sm.ram[tl2]);
+        }
+    }
+    if (sn->fault.stop) {
+        sn->stopped = true;
     }
 }
 
@@ -134,6 +302,14 @@ static void step_world(sim_node_t *sn)
     (void)sim_world_step(sn->w, sn->period_s);
     sn->steps++;
     sn->t_us += (int64_t)llround(sn->period_s * 1e6);
+    if (sn->steps == 1 && sn->fault.heartbeat_timeout_s > 0) {
+        sn->pk.sm.heartbeat_timeout_us = (int64_t)llround(sn->fault.heartbeat_timeout_s * 1e6);
+    }
+    /* start_s alone injects nothing here but marks the instant a controller-side fault is injected
+     * at, so the step the pucks leave TORQUE is recorded for every fault */
+    if (!sn->fault_active && sn->fault.start_step >= 0 && (int64_t)sn->steps >= sn->fault.start_step) {
+        fault_start(sn);
+    }
     sim_world_get_state(sn->w, q, qd);
     double p[3] = {0, 0, 0};
     tool_point(sn, q, p);
@@ -182,6 +358,7 @@ static void step_world(sim_node_t *sn)
     can_frame_t out[SN_MAX_OUT];
     int k = pucks_update(&sn->pk, sn->t_us, out, SN_MAX_OUT);
     send_all(sn, out, k);
+    note_idle(sn);
     if (sn->on_step) {
         sn->on_step(sn->on_step_user, sn);
     }
@@ -193,9 +370,26 @@ int sim_node_run(sim_node_t *sn, int64_t budget_us)
     int steps = 0;
     can_frame_t in, out[SN_MAX_OUT];
     for (;;) {
+        if (sn->stopped) {
+            break;
+        }
+        int64_t due = flush_delayed(sn);
         int64_t now = wall_us();
         if (now >= end) {
             break;
+        }
+        if (sn->lockstep && sn->stepping && sn->fault.lockstep_stall_s > 0 &&
+            (double)(now - sn->last_rx_wall_us) * 1e-6 > sn->fault.lockstep_stall_s) {
+            /* the controller stopped stepping the world: from here the arm lives on the wall clock with
+             * the pucks' last torques, and the safety module's heartbeat watches the silence */
+            sn->lockstep = false;
+            sn->stalled = true;
+            sn->stall_step = (int64_t)sn->steps;
+            sn->next_step_wall_us = now;
+            if (!sn->fault_active) {
+                sn->fault_active = true;
+                sn->fault_step = sn->last_getp_step >= 0 ? sn->last_getp_step : (int64_t)sn->steps;
+            }
         }
         if (!sn->stepping) {
             sn->t_us = now - sn->wall0_us; /* start-up: the wall clock */
@@ -222,6 +416,12 @@ int sim_node_run(sim_node_t *sn, int64_t budget_us)
                 timeout = 10000;
             }
         }
+        if (due >= 0 && due < timeout) {
+            timeout = due;
+        }
+        if (sn->lockstep && sn->stepping && sn->fault.lockstep_stall_s > 0 && timeout > 10000) {
+            timeout = 10000;
+        }
         can_err_t ce = can_recv(sn->can, &in, timeout);
         if (!sn->stepping) {
             sn->t_us = wall_us() - sn->wall0_us;
@@ -234,8 +434,12 @@ int sim_node_run(sim_node_t *sn, int64_t budget_us)
         sn->frames_rx++;
         sn->last_rx_wall_us = wall_us();
         (void)bus_time_cycle_add(&sn->cyc, &in);
+        if (in.id == PUCK_GRP_WAM && in.dlc == 1 && in.data[0] == 48) {
+            sn->last_getp_step = (int64_t)sn->steps;
+        }
         int k = pucks_on_frame(&sn->pk, &in, sn->t_us, out, SN_MAX_OUT);
         send_all(sn, out, k);
+        note_idle(sn);
         bool torque = in.dlc == 8 && in.data[0] == 0xAA && (in.id == PUCK_GRP_LOWER_WAM || in.id == PUCK_GRP_UPPER_WAM);
         if (!torque) {
             continue;
@@ -283,5 +487,12 @@ void sim_node_write_json(const sim_node_t *sn, FILE *f)
             (unsigned long long)ss->velocity_faults, (unsigned long long)ss->estops);
     fprintf(f, "  \"safety_warnings\": {\"torque\": %llu, \"velocity\": %llu},\n",
             (unsigned long long)ss->torque_warnings, (unsigned long long)ss->velocity_warnings);
+    fprintf(f, "  \"sim_fault_inject_step\": %lld,\n", (long long)sn->fault_step);
+    fprintf(f, "  \"sim_pucks_idle_step\": %lld,\n", (long long)sn->idle_step);
+    fprintf(f, "  \"sim_last_getp_step\": %lld,\n", (long long)sn->last_getp_step);
+    fprintf(f, "  \"sim_stall_step\": %lld,\n", (long long)sn->stall_step);
+    fprintf(f, "  \"sim_fault_frames\": {\"dropped\": %llu, \"delayed\": %llu, \"silenced\": %llu},\n",
+            (unsigned long long)sn->fault_dropped, (unsigned long long)sn->fault_delayed,
+            (unsigned long long)sn->fault_silenced);
     fprintf(f, "  \"safety_mode\": %d\n", (int)sn->pk.sm.mode);
 }

@@ -33,6 +33,27 @@
 #include "world.h"
 
 #define SIM_NODE_MAX_SEGMENTS 8
+#define SIM_FAULT_DELAY_SLOTS 256
+
+/*
+ * Fault injection on the robot's side of the bus (tools/hil [fault], docs/faults.md): acts on the
+ * frames this node sends (the pucks' and the safety module's replies and broadcasts), so the
+ * controller sees exactly what a real bus fault would show it. Everything starts after world step
+ * start_step (in lockstep step k answers the controller's cycle k + 1). All zero = no fault.
+ */
+typedef struct {
+    int64_t start_step;         /* injection after this many world steps; < 0: none */
+    double drop_frac;           /* fraction of the sent frames dropped (seeded, reproducible) */
+    int64_t delay_us;           /* sent frames leave this much wall time later (FIFO) */
+    int silence_node;           /* this puck's node id sends nothing any more (0: none) */
+    bool pendant_estop;         /* the safety module's E-stop (the pendant button) */
+    double torque_limit_frac;   /* > 0: the safety module's TL2 becomes this fraction of its value */
+    bool stop;                  /* sim_node_run returns at once and stopped is set (armsim kills itself) */
+    double heartbeat_timeout_s; /* > 0: the safety module's heartbeat timeout from the first step on */
+    double lockstep_stall_s;    /* > 0: lockstep with no frame for this wall time -> the world runs on the
+                                 * wall clock (the real arm does not wait for a dead controller) */
+    uint32_t seed;
+} sim_fault_t;
 
 typedef struct sim_node {
     /* configuration (filled by the caller before sim_node_init) */
@@ -80,7 +101,30 @@ typedef struct sim_node {
     double gt_limit_margin_min_rad;
     uint64_t frames_rx, frames_tx;
     int64_t last_rx_wall_us;  /* wall time of the last frame received */
+
+    /* fault injection (configuration: fault, before sim_node_init; results for the report) */
+    sim_fault_t fault;
+    bool fault_active;
+    bool stopped;             /* fault.stop reached */
+    bool stalled;             /* lockstep fell back to the wall clock (fault.lockstep_stall_s) */
+    int64_t fault_step;       /* world step at the injection (-1: not yet) */
+    int64_t idle_step;        /* first world step with the pucks out of TORQUE after the injection (-1) */
+    int64_t last_getp_step;   /* world step of the last GET P received */
+    int64_t stall_step;       /* world step when the lockstep stalled (-1) */
+    uint64_t fault_dropped, fault_delayed, fault_silenced;
+    uint32_t rng;
+    can_frame_t dq[SIM_FAULT_DELAY_SLOTS];
+    int64_t dq_due_us[SIM_FAULT_DELAY_SLOTS];
+    int dq_head, dq_n;
 } sim_node_t;
+
+/**
+ * Parses one fault key "key=value" into f (rate_hz converts start_s into world steps). Keys:
+ * start_s, can_drop_pct, can_delay_ms, silence_puck, pendant_estop, torque_limit_frac, sim_stop,
+ * heartbeat_timeout_s, lockstep_stall_s, seed. Returns 0 when taken, 1 when the key is not a simulator key (untouched),
+ * -1 with a message when the value is bad.
+ */
+int sim_fault_parse(sim_fault_t *f, const char *kv, double rate_hz, char *err, size_t errlen);
 
 /** Creates the world at q0 and the pucks on endpoint c. Returns 0 or -1 with a message. */
 int sim_node_init(sim_node_t *sn, can_if_t *c, char *err, size_t errlen);
