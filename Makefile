@@ -18,6 +18,7 @@
 #   TEST_LABELS += label; TEST_CMD_label := <shell command>  (script checks)
 #   BENCH_TARGETS += <targets run by make bench>
 #   GEN_STAMPS += <stamp files every compile waits for (generated headers)>
+#   TEST_BUILD_EXTRA += <files make test builds before running (fuzzers, images)>
 
 .DEFAULT_GOAL := all
 SHELL := /bin/bash

@@ -76,6 +76,10 @@ bench: $(BENCH_TARGETS)
 lint: | deps
 	@LINT_INCLUDES="$(INCLUDES)" tools/lint.sh $(LINT_DIRS)
 
+# make test runs the lint too (after the generated headers exist).
+TEST_LABELS += lint
+TEST_CMD_lint := LINT_INCLUDES="$(INCLUDES)" tools/lint.sh $(LINT_DIRS)
+
 clean:
 	rm -rf $(BUILD)
 
