@@ -125,7 +125,7 @@ static int parse_int_list(loader_t *L, const char *section, const char *key, con
         return 0;
     }
     for (int i = 0; i < n; i++) {
-        if (v[i] != (double)(long)v[i] || v[i] < (double)lo || v[i] > (double)hi) {
+        if (!(v[i] >= (double)lo && v[i] <= (double)hi) || v[i] != (double)(long)v[i]) {
             cfg_error(L->err, section, key, "entry %d (%g) is not an integer in [%ld, %ld]", i + 1, v[i], lo, hi);
             return 0;
         }
