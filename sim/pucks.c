@@ -74,7 +74,8 @@ int32_t pucks_counts(const pucks_t *pk, int i, const double *q)
     }
     puck_j2mp(&pk->tx, jq, mp);
     const puck_emu_t *p = &pk->p[i];
-    return puck_rad_to_counts(mp[p->motor], p->props[C_CTS]) + p->offset;
+    /* modulo 2^32 (unsigned), like the puck's own counter: a SET P near the int32 ends must not overflow */
+    return (int32_t)((uint32_t)puck_rad_to_counts(mp[p->motor], p->props[C_CTS]) + (uint32_t)p->offset);
 }
 
 static int32_t wrap22(int32_t v)
@@ -162,7 +163,7 @@ static int puck_on_frame(pucks_t *pk, int i, const can_frame_t *f, can_frame_t *
         double q[PUCK_MAX_MOTORS], qd[PUCK_MAX_MOTORS];
         world_state(pk, q, qd);
         p->offset = 0;
-        p->offset = r.value - pucks_counts(pk, i, q);
+        p->offset = (int32_t)((uint32_t)r.value - (uint32_t)pucks_counts(pk, i, q));
         break;
     }
     case C_MODE:

@@ -153,7 +153,13 @@ static int handler(void *user, const char *section, const char *key, const char 
         return 1;
     }
     if (strcmp(section, "sim") == 0) {
-        return set_key(L, sim_keys, sizeof sim_keys / sizeof sim_keys[0], section, key, value);
+        int ok = set_key(L, sim_keys, sizeof sim_keys / sizeof sim_keys[0], section, key, value);
+        /* range-check here too, so the error carries the line (check() repeats it for defaults) */
+        if (ok && strcmp(key, "dt_s") == 0 && !(L->c->dt_s > 0 && L->c->dt_s <= 1e-3)) {
+            cfg_error(L->err, section, key, "'%s' must be in (0, 0.001] s", value);
+            return 0;
+        }
+        return ok;
     }
     if (strcmp(section, "pelvis") == 0) {
         int ok = set_key(L, pelvis_keys, sizeof pelvis_keys / sizeof pelvis_keys[0], section, key, value);

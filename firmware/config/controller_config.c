@@ -9,46 +9,50 @@
 #include "scalar_conv.h"
 #include "strategy/strategy.h"
 
-/* A real-valued key: its section and name, and whether it may be negative.
- * real_field() gives the field of the same index. */
+/* A real-valued key: its section and name, and the domain the controller
+ * needs (the same bounds as redundancy_params_check, so a file the loader
+ * accepts is one the controller runs with). real_field() gives the field of
+ * the same index. */
+typedef enum { DOM_ANY, DOM_NONNEG, DOM_POS, DOM_FRAC } real_domain_t;
+
 typedef struct {
     const char *section;
     const char *key;
-    int sign_ok; /* 1: any finite value; 0: must be >= 0 */
+    real_domain_t dom;
 } real_key_t;
 
 static const real_key_t real_keys[] = {
-    {"controller", "period_s", 0},
-    {"closed_loop", "gain_pos_1_s", 0},
-    {"closed_loop", "gain_rot_1_s", 0},
-    {"closed_loop", "error_clamp_m", 0},
-    {"closed_loop", "error_clamp_rad", 0},
-    {"square_solve", "det_min", 0},
-    {"selection", "lookahead_s", 0},
-    {"selection", "fixed_rate_frac", 0},
-    {"selection", "fixed_accel_frac", 0},
-    {"selection", "theta_pre_step_max_rad", 0},
-    {"fcc_oa", "torque_band_nm", 0},
-    {"fcc_oa", "proximity_margin_m", 0},
-    {"fcc_oa", "proximity_band_m", 0},
-    {"fcc_oa", "default_theta_rad", 1},
-    {"sjvem", "velocity_frac", 0},
-    {"sjvem", "velocity_band_frac", 0},
-    {"sjvem", "det_threshold", 0},
-    {"sjvem", "det_band", 0},
-    {"sjvem", "det_weight", 0},
-    {"mjac", "margin_rad", 0},
-    {"mjac", "band_rad", 0},
-    {"ieo", "kinetic_weight", 0},
-    {"explicit", "amplitude_rad", 0},
-    {"explicit", "frequency_hz", 0},
-    {"escape", "w_threshold", 0},
-    {"escape", "w_band", 0},
-    {"escape", "gain", 0},
-    {"escape", "fd_step_rad", 0},
-    {"limits", "velocity_frac", 0},
-    {"limits", "accel_frac", 0},
-    {"limits", "position_margin_rad", 0},
+    {"controller", "period_s", DOM_POS},
+    {"closed_loop", "gain_pos_1_s", DOM_NONNEG},
+    {"closed_loop", "gain_rot_1_s", DOM_NONNEG},
+    {"closed_loop", "error_clamp_m", DOM_POS},
+    {"closed_loop", "error_clamp_rad", DOM_POS},
+    {"square_solve", "det_min", DOM_NONNEG},
+    {"selection", "lookahead_s", DOM_NONNEG},
+    {"selection", "fixed_rate_frac", DOM_FRAC},
+    {"selection", "fixed_accel_frac", DOM_FRAC},
+    {"selection", "theta_pre_step_max_rad", DOM_POS},
+    {"fcc_oa", "torque_band_nm", DOM_NONNEG},
+    {"fcc_oa", "proximity_margin_m", DOM_POS},
+    {"fcc_oa", "proximity_band_m", DOM_NONNEG},
+    {"fcc_oa", "default_theta_rad", DOM_ANY},
+    {"sjvem", "velocity_frac", DOM_POS},
+    {"sjvem", "velocity_band_frac", DOM_NONNEG},
+    {"sjvem", "det_threshold", DOM_POS},
+    {"sjvem", "det_band", DOM_NONNEG},
+    {"sjvem", "det_weight", DOM_NONNEG},
+    {"mjac", "margin_rad", DOM_NONNEG},
+    {"mjac", "band_rad", DOM_NONNEG},
+    {"ieo", "kinetic_weight", DOM_NONNEG},
+    {"explicit", "amplitude_rad", DOM_NONNEG},
+    {"explicit", "frequency_hz", DOM_NONNEG},
+    {"escape", "w_threshold", DOM_NONNEG},
+    {"escape", "w_band", DOM_NONNEG},
+    {"escape", "gain", DOM_NONNEG},
+    {"escape", "fd_step_rad", DOM_POS},
+    {"limits", "velocity_frac", DOM_FRAC},
+    {"limits", "accel_frac", DOM_FRAC},
+    {"limits", "position_margin_rad", DOM_NONNEG},
 };
 #define N_REAL_KEYS (int)(sizeof real_keys / sizeof real_keys[0])
 
@@ -309,8 +313,24 @@ static int handler(void *user, const char *section, const char *key, const char 
             if (cfg_parse_double(value, &v) != 0) {
                 return fail(L, section, key, "is not a number", value);
             }
-            if (!real_keys[k].sign_ok && v < 0) {
-                return fail(L, section, key, "must be >= 0", value);
+            switch (real_keys[k].dom) {
+            case DOM_NONNEG:
+                if (v < 0) {
+                    return fail(L, section, key, "must be >= 0", value);
+                }
+                break;
+            case DOM_POS:
+                if (!(v > 0)) {
+                    return fail(L, section, key, "must be > 0", value);
+                }
+                break;
+            case DOM_FRAC:
+                if (!(v > 0 && v <= 1)) {
+                    return fail(L, section, key, "must be in (0, 1]", value);
+                }
+                break;
+            case DOM_ANY:
+                break;
             }
             *real_field(L->p, k) = r_from_double(v);
             return 1;

@@ -20,7 +20,7 @@
 # owner's file (docs/fuzzing.md, "Config validation"): they print XFAIL and
 # are not counted; once one passes it prints FAIL (XPASS) so the list is
 # kept honest. Empty the list entry when the owner fixes the loader.
-KNOWN_OPEN=" armctl-controller-range0 armctl-sim-range armsim-sim-range "
+KNOWN_OPEN=" "
 set -uo pipefail
 BUILD=${BUILD:-build}
 BIN=$BUILD/bin

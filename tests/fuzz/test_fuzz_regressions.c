@@ -69,17 +69,12 @@ static void no_motion(void *user, double *q, double *qd)
     }
 }
 
-/* fuzz/puck_frames: SET P = INT32_MIN (or MAX) to a booted puck overflows int32 in
- * sim/pucks.c (offset = value - counts; counts + offset): undefined behaviour, caught
- * by UBSan. Open (reported; tests/fuzz/known_open.ignorelist keeps the fuzz runs going):
- * skipped unless FUZZ_KNOWN_OPEN=1, remove the skip when sim/pucks.c is fixed. */
+/* fuzz/puck_frames finding F2: SET P = INT32_MIN (or MAX) to a booted puck overflowed
+ * int32 in sim/pucks.c (offset = value - counts; counts + offset), undefined behaviour
+ * caught by UBSan. Fixed: both are computed modulo 2^32 like the puck's counter. */
 static void test_pucks_set_p_extreme(void **state)
 {
     (void)state;
-    if (!getenv("FUZZ_KNOWN_OPEN")) {
-        printf("known open bug (sim/pucks.c signed overflow on SET P): set FUZZ_KNOWN_OPEN=1 to run\n");
-        skip();
-    }
     static bus_config_t cfg;
     static pucks_t pk;
     char err[256];
