@@ -133,7 +133,7 @@ static void test_bad_sim_configs_refused(void **state)
 {
     (void)state;
     static const bad_case_t cases[] = {
-        {"[sim]\ndt_s = 0.002\n", "[sim] dt_s: must be in"},
+        {"[sim]\ndt_s = 0.002\n", ":2: [sim] dt_s: '0.002' must be in (0, 0.001] s"},
         {"[sim]\nsubsteps = 4\n", ":2: [sim] substeps: unknown key"},
         {"[sim8]\ncoulomb_nm = 1\n", ":2: [sim8] coulomb_nm: unknown section"},
         {"[sim2]\ncoulomb_nm = -1\n", ":2: [sim2] coulomb_nm:"},
