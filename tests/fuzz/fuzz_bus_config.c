@@ -22,9 +22,6 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     if (size > FUZZ_MAX_TEXT) {
         return 0;
     }
-    if (file_.fd == -2) {
-        fuzz_file_open(&file_);
-    }
     if (fuzz_file_write(&file_, data, size) != 0) {
         return 0;
     }

@@ -49,9 +49,13 @@ static inline void fuzz_file_open(fuzz_file_t *f)
     f->fd = -1;
 }
 
-/* Replaces the file's contents with data[0..size). Returns 0 or -1. */
+/* Replaces the file's contents with data[0..size), opening the file on the
+ * first call (a fuzz_file_t starts as {.fd = -2}). Returns 0 or -1. */
 static inline int fuzz_file_write(fuzz_file_t *f, const uint8_t *data, size_t size)
 {
+    if (f->fd == -2) {
+        fuzz_file_open(f);
+    }
     if (f->fd >= 0) {
         if (ftruncate(f->fd, 0) != 0 || pwrite(f->fd, data, size, 0) != (ssize_t)size) {
             return -1;
