@@ -12,7 +12,7 @@ TESTDIR_EXTRA_SRCS_app := tests/support/test_support.c
 
 # libarmapp: the controller's per-cycle logic, the in-process CAN bus (host, double + asan).
 LIBS += armapp
-LIB_SRCS_armapp := firmware/app/app_ctl.c firmware/app/can_inproc.c firmware/app/ini_patch.c
+LIB_SRCS_armapp := firmware/app/app_body.c firmware/app/app_ctl.c firmware/app/can_inproc.c firmware/app/ini_patch.c
 
 # libarmsimnode: the simulated robot on a CAN endpoint (world + pucks + bus time).
 LIBS += armsimnode
@@ -39,7 +39,9 @@ PROG_LDLIBS_armsim = $(APP_LDLIBS)
 # hil-rt: the real-time loop natively for 5 s at 500 Hz and at 1 kHz (the 60 s runs: make rt-timing).
 HIL_BINS := $(BUILD)/bin/armctl $(BUILD)/bin/armsim
 TEST_BUILD_EXTRA += $(HIL_BINS)
-TEST_LABELS += hil-vm hil-inproc hil-rt
+# hil-hubo: the humanoid's debris experiment, short (2 piles x 4 targets), in-process CAN (issue 9)
+TEST_LABELS += hil-vm hil-inproc hil-rt hil-hubo
+TEST_CMD_hil-hubo := BUILD=$(BUILD) tests/hil/hil_checks.py hubo
 TEST_CMD_hil-vm := BUILD=$(BUILD) tests/hil/hil_checks.py vm
 TEST_CMD_hil-inproc := BUILD=$(BUILD) tests/hil/hil_checks.py inproc
 TEST_CMD_hil-rt := BUILD=$(BUILD) RT_SECONDS=5 tests/hil/hil_checks.py rt

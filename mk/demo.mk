@@ -3,9 +3,10 @@
 # elsewhere) in one VM boot, and print a summary table and where the plots are.
 #   lau_wai_line      0.5 m/s, closed loop (Lau & Wai 2002 Figs. 6-8)
 #   lau_wai_policies  Policy 1 / Policy 2 with the fuzzy transition (Figs. 10-11)
-#   hubo_debris       Jeong & Lee 2022: 100 seeded debris reaches, arm only vs pelvis
-#                     optimisation. KINEMATIC run (core + ODE debris generator, no CAN):
-#                     the humanoid's pelvis is not yet driven over CAN by armctl/armsim.
+#   hubo_debris       Jeong & Lee 2022: the humanoid's debris reaches, arm only vs pelvis
+#                     optimisation, short (2 piles x 4 targets), armctl and the ODE robot
+#                     (arm and pelvis pucks) on the in-process CAN bus (lockstep; the full
+#                     100 targets: make hubo-debris); plus the kinematic 100-target run.
 
 .PHONY: demo
 demo: deps $(HIL_BINS) $(BUILD)/bin/lcmlog2csv $(BUILD)/bin/hubo_reach
@@ -13,8 +14,16 @@ demo: deps $(HIL_BINS) $(BUILD)/bin/lcmlog2csv $(BUILD)/bin/hubo_reach
 	BUILD=$(BUILD) tools/hil --out $(BUILD)/demo \
 		--set telemetry.joint_state_decimation=5 --set telemetry.ground_truth_decimation=25 \
 		config/scenarios/lau_wai_line.ini:fast_closed config/scenarios/lau_wai_policies.ini
+	@echo "demo: hubo_debris HIL (in-process CAN), short: 2 piles x 4 targets, arm only vs pelvis optimisation ..."
+	BUILD=$(BUILD) tools/hil config/scenarios/hubo_debris.ini --short --transport inproc --out $(BUILD)/demo/hubo_debris
 	@echo "demo: hubo_debris, kinematic (no CAN): 100 seeded reaches, arm only vs pelvis optimisation ..."
 	@mkdir -p $(BUILD)/demo/hubo_debris_kinematic
 	@$(BUILD)/bin/hubo_reach --targets 100 --seed 1 --out $(BUILD)/demo/hubo_debris_kinematic
 	@$(HUM_PYTHON) tools/hubo_reach/plot_reach.py $(BUILD)/demo/hubo_debris_kinematic $(BUILD)/demo/hubo_debris_kinematic/hubo_reach.png
-	@echo "demo: reports and plots in $(BUILD)/demo/*/ (report.json, plots/*.png, lcm_plots/*.png, run.lcmlog; hubo_debris_kinematic/summary.json, hubo_reach.png)"
+	@echo "demo: reports and plots in $(BUILD)/demo/*/ (report.json, plots/*.png, lcm_plots/*.png, run.lcmlog; hubo_debris/report.json + plots/hubo_debris.png; hubo_debris_kinematic/summary.json, hubo_reach.png)"
+
+# make hubo-debris: the full experiment (10 piles x 10 targets = 100 seeded reaches, each with the pelvis
+# fixed and with the pelvis optimisation) over the in-process CAN bus, ~2-3 min
+.PHONY: hubo-debris
+hubo-debris: deps $(HIL_BINS)
+	BUILD=$(BUILD) tools/hil config/scenarios/hubo_debris.ini --transport inproc --out $(BUILD)/hubo_debris

@@ -31,6 +31,8 @@ const char *app_fault_name(app_fault_t f)
         return "tracking";
     case APP_FAULT_COMMAND_REFUSED:
         return "command_refused";
+    case APP_FAULT_SAFETY_IDLE:
+        return "safety_idle";
     }
     return "?";
 }
@@ -187,31 +189,11 @@ int app_ctl_command(app_ctl_t *a, app_cmd_t cmd, const char *source)
         ev = SUP_EV_RESET;
         break;
     case APP_CMD_HOME: {
-        if (!supervisor_output(&a->sup).torque_enabled) {
-            snprintf(why, sizeof why, "home from %s refused: torque is off (state %s)", src,
-                     supervisor_state_name(a->sup.state));
-            push_fault(a, APP_FAULT_COMMAND_REFUSED, 0, why);
-            return -1;
-        }
         real_t home[CHAIN_MAX_JOINTS];
         for (int i = 0; i < a->n; i++) {
             home[i] = a->m->joint[i].home_rad;
         }
-        if (traj_joint_move(&a->traj, a->m, a->q_sp, home, r_from_double(a->p.home_vel_frac),
-                            r_from_double(a->p.home_vel_frac)) != TRAJ_OK) {
-            snprintf(why, sizeof why, "home from %s refused: no joint move to home", src);
-            push_fault(a, APP_FAULT_COMMAND_REFUSED, 0, why);
-            return -1;
-        }
-        snprintf(why, sizeof why, "home (joint move) from %s", src);
-        if (a->sup.state == SUP_HOLD && app_ctl_event(a, SUP_EV_GOAL, APP_FAULT_NONE, why) != 0) {
-            return -1;
-        }
-        a->homing = true;
-        a->moving = false;
-        a->queue_n = 0;
-        a->home_t_s = 0;
-        return 0;
+        return app_ctl_move_joints(a, home, "home", src);
     }
     default:
         snprintf(why, sizeof why, "unknown operator command %d from %s", (int)cmd, src);
@@ -437,6 +419,33 @@ static int refuse(app_ctl_t *a, const app_goal_t *g, char *reason, size_t len, c
 }
 
 /* The set-point the next goal starts from: the end of the queue, or where the arm is commanded now. */
+int app_ctl_move_joints(app_ctl_t *a, const real_t *q, const char *what, const char *src)
+{
+    char why[APP_REASON_LEN];
+    if (!supervisor_output(&a->sup).torque_enabled) {
+        snprintf(why, sizeof why, "%s from %s refused: torque is off (state %s)", what, src,
+                 supervisor_state_name(a->sup.state));
+        push_fault(a, APP_FAULT_COMMAND_REFUSED, 0, why);
+        return -1;
+    }
+    if (traj_joint_move(&a->traj, a->m, a->q_sp, q, r_from_double(a->p.home_vel_frac),
+                        r_from_double(a->p.home_vel_frac)) != TRAJ_OK) {
+        snprintf(why, sizeof why, "%s from %s refused: no joint move there (limits?)", what, src);
+        push_fault(a, APP_FAULT_COMMAND_REFUSED, 0, why);
+        return -1;
+    }
+    snprintf(why, sizeof why, "%s (joint move) from %s", what, src);
+    if (a->sup.state == SUP_HOLD && app_ctl_event(a, SUP_EV_GOAL, APP_FAULT_NONE, why) != 0) {
+        return -1;
+    }
+    a->homing = true;
+    a->moving = false;
+    a->settling = false;
+    a->queue_n = 0;
+    a->home_t_s = 0;
+    return 0;
+}
+
 static void next_start(const app_ctl_t *a, double p[3])
 {
     if (a->queue_n > 0) {
@@ -572,6 +581,55 @@ int app_ctl_submit_goal(app_ctl_t *a, const app_goal_t *g, char *reason, size_t 
     return start_goal(a, g, reason, len);
 }
 
+/*
+ * Policy fixed holds the fixed joint, so the line's joint path is the IK with that joint held
+ * (redundancy_solve_pose), continued from the set-point along a->traj (LIMIT_SAMPLES samples in
+ * time). The resolution's path scaling stops a joint limit_position_margin_rad inside its limit, so
+ * a path that leaves [q_min + margin, q_max − margin] (or, for a joint starting inside that band,
+ * moves further out) would stall there short of the target: false, with the joint and the point in
+ * why. A sample Newton cannot reach (singular) ends the prediction: the runtime checks take over.
+ */
+#define LIMIT_SAMPLES 200
+static bool line_clears_limits(const app_ctl_t *a, const redundancy_params_t *gp, char *why, size_t len)
+{
+    const chain_model_t *m = a->m;
+    if (m->n_joints != gp->task_dim + 1) {
+        return true;
+    }
+    double margin = r_to_double(gp->limit_position_margin_rad);
+    double lo[CHAIN_MAX_JOINTS], hi[CHAIN_MAX_JOINTS];
+    real_t q[CHAIN_MAX_JOINTS];
+    for (int i = 0; i < a->n; i++) {
+        double q0 = r_to_double(a->q_sp[i]);
+        lo[i] = fmin(r_to_double(m->joint[i].q_min_rad) + margin, q0) - 1e-3; /* 1e-3: Newton's noise */
+        hi[i] = fmax(r_to_double(m->joint[i].q_max_rad) - margin, q0) + 1e-3;
+        q[i] = a->q_sp[i];
+    }
+    real_t dur = traj_duration(&a->traj);
+    for (int k = 1; k <= LIMIT_SAMPLES; k++) {
+        traj_sample_t smp;
+        if (traj_sample(&a->traj, r_mul(dur, r_from_double((double)k / LIMIT_SAMPLES)), &smp) != TRAJ_OK ||
+            redundancy_solve_pose(m, gp->task_dim, gp->fixed_joint, &smp.pose, q, 20, R(1e-5), R(1e-4), q) !=
+                RED_OK) {
+            return true;
+        }
+        for (int i = 0; i < a->n; i++) {
+            double qi = r_to_double(q[i]);
+            if (qi < lo[i] || qi > hi[i]) {
+                bool up = qi > hi[i];
+                snprintf(why, len, "joint %d would run into its %s limit %.3f rad (margin %.3f) at (%.3f, %.3f, %.3f) m of "
+                         "the line, joint %d held",
+                         i + 1, up ? "upper" : "lower",
+                         r_to_double(up ? m->joint[i].q_max_rad : m->joint[i].q_min_rad), margin,
+                         r_to_double(smp.pose.p.x[0]), r_to_double(smp.pose.p.x[1]), r_to_double(smp.pose.p.x[2]),
+                         gp->fixed_joint);
+                return false;
+            }
+        }
+    }
+    return true;
+}
+
 static int start_goal(app_ctl_t *a, const app_goal_t *g, char *reason, size_t len)
 {
     frame_t from;
@@ -605,6 +663,9 @@ static int start_goal(app_ctl_t *a, const app_goal_t *g, char *reason, size_t le
         return refuse(a, g, reason, len, why);
     }
     char why[APP_REASON_LEN];
+    if (!g->hold && g->policy == APP_POLICY_FIXED && !line_clears_limits(a, &gp, why, sizeof why)) {
+        return refuse(a, g, reason, len, why);
+    }
     snprintf(why, sizeof why, "goal %d accepted: line at %.4g m/s, %s loop, policy %d, fixed joint %d",
              (int)g->goal_id, g->speed_m_s, g->loop == APP_LOOP_OPEN ? "open" : "closed", g->policy, gp.fixed_joint);
     if (a->sup.state == SUP_HOLD) {
@@ -624,6 +685,14 @@ static int start_goal(app_ctl_t *a, const app_goal_t *g, char *reason, size_t le
     a->settle_s = 0;
     snprintf(reason, len, "%s", why);
     return 0;
+}
+
+void app_ctl_set_proximities(app_ctl_t *a, const proximity_t *p, int n)
+{
+    a->n_prox = n < 0 ? 0 : (n > STRATEGY_MAX_PROXIMITIES ? STRATEGY_MAX_PROXIMITIES : n);
+    for (int i = 0; i < a->n_prox; i++) {
+        a->prox[i] = p[i];
+    }
 }
 
 bool app_ctl_idle_motion(const app_ctl_t *a)
@@ -739,6 +808,12 @@ static void update_metrics(app_ctl_t *a, bool active)
     }
 }
 
+void app_ctl_set_safety(app_ctl_t *a, app_safety_t s, const char *text)
+{
+    a->safety_in = s;
+    snprintf(a->safety_text, sizeof a->safety_text, "%s", text ? text : "safety module");
+}
+
 void app_ctl_cycle(app_ctl_t *a, const real_t *q_meas, bool link_ok, app_cycle_out_t *out)
 {
     char why[APP_REASON_LEN];
@@ -760,6 +835,13 @@ void app_ctl_cycle(app_ctl_t *a, const real_t *q_meas, bool link_ok, app_cycle_o
         }
     }
 
+    /* the safety module has braked the arm (its broadcast): the safe state at once, in this cycle */
+    if (a->safety_in == APP_SAFETY_ESTOP && a->sup.state != SUP_ESTOP && a->sup.state != SUP_INIT) {
+        app_ctl_event(a, SUP_EV_ESTOP, APP_FAULT_SAFETY_ESTOP, a->safety_text);
+    } else if (a->safety_in == APP_SAFETY_IDLED && supervisor_output(&a->sup).torque_enabled) {
+        app_ctl_event(a, SUP_EV_FAULT, APP_FAULT_SAFETY_IDLE, a->safety_text);
+    }
+    a->safety_in = APP_SAFETY_OK;
     /* checks on the measurements: faults before anything moves */
     if (!link_ok && a->sup.state != SUP_FAULT && a->sup.state != SUP_ESTOP && a->sup.state != SUP_INIT) {
         app_ctl_event(a, SUP_EV_FAULT, APP_FAULT_CAN_LINK, "CAN link fault: pucks stopped answering");
@@ -806,7 +888,8 @@ void app_ctl_cycle(app_ctl_t *a, const real_t *q_meas, bool link_ok, app_cycle_o
             app_ctl_event(a, SUP_EV_GOAL_DONE, APP_FAULT_NONE, "home reached");
         }
     } else if (so.trajectory_enabled && a->moving) {
-        redundancy_input_t in = {.q_meas = a->q, .tau_ext_nm = NULL, .prox = NULL, .n_prox = 0};
+        redundancy_input_t in = {
+            .q_meas = a->q, .tau_ext_nm = NULL, .prox = a->n_prox > 0 ? a->prox : NULL, .n_prox = a->n_prox};
         redundancy_setpoint_t sp;
         redundancy_error_t re = redundancy_step(a->m, &a->gp, &a->traj, &a->rst, &in, &sp, &a->tm);
         a->tm_valid = true;

@@ -23,6 +23,7 @@
 #include "kinematics.h"
 #include "redundancy.h"
 #include "servo.h"
+#include "strategy/strategy.h"
 #include "supervisor.h"
 #include "trajectory.h"
 
@@ -38,7 +39,11 @@ typedef enum {
     APP_FAULT_SAFETY_ESTOP = 7,   /* the safety module reported E-stop */
     APP_FAULT_TRACKING = 8,       /* |p_d − p| beyond tracking_fault_m */
     APP_FAULT_COMMAND_REFUSED = 9, /* an operator command not accepted in this state (info) */
+    APP_FAULT_SAFETY_IDLE = 10,   /* the safety module idled the pucks while torque was on (its torque/velocity/heartbeat fault) */
 } app_fault_t;
+
+/** The safety module's verdict as wam_bus reports it (same values as wam_safety_event_t). */
+typedef enum { APP_SAFETY_OK = 0, APP_SAFETY_IDLED = 1, APP_SAFETY_ESTOP = 2 } app_safety_t;
 
 /** "startup", "can_link", ... */
 const char *app_fault_name(app_fault_t f);
@@ -197,6 +202,10 @@ typedef struct {
     double track_err_m;
     int last_class;
 
+    /* link–obstacle proximities for FCC/OA (app_ctl_set_proximities), base frame */
+    proximity_t prox[STRATEGY_MAX_PROXIMITIES];
+    int n_prox;
+
     /* outbound events */
     app_transition_t trans[APP_MAX_TRANSITIONS];
     int trans_n;
@@ -205,6 +214,8 @@ typedef struct {
     int faults_n;
     char state_reason[APP_REASON_LEN];
     int prev_state;
+    app_safety_t safety_in;                /* a new safety-module report for the next cycle (app_ctl_set_safety) */
+    char safety_text[APP_REASON_LEN];
 
     app_metrics_t met;
 } app_ctl_t;
@@ -231,12 +242,41 @@ int app_ctl_event(app_ctl_t *a, sup_event_t ev, app_fault_t fault, const char *r
 int app_ctl_command(app_ctl_t *a, app_cmd_t cmd, const char *source);
 
 /**
+ * A joint-space move (traj_joint_move at home_vel_frac of the velocity and
+ * acceleration limits) from the current set-point to q (rad, n values); it
+ * replaces any motion running or queued (the operator's home, the
+ * whole-body sequence's return). what/src name it in the recorded reason.
+ * Refused (recorded as a command refusal) when torque is off or no move
+ * exists. Returns 0 if started.
+ */
+int app_ctl_move_joints(app_ctl_t *a, const real_t *q, const char *what, const char *src);
+
+/**
  * Checks a goal (finite numbers, reachable with the joint limits, above the
  * workspace floor, a line's start at the current set-point, known policy)
- * and queues it (runs at once when holding). A refused goal is recorded
- * with its reason and moves nothing. Returns 0 if accepted, -1 if refused.
+ * and queues it (runs at once when holding). When a line starts under
+ * policy fixed, its joint path (the IK with the fixed joint held) must stay
+ * limit_position_margin_rad inside every joint limit, else it is refused
+ * naming the joint (a queued goal is refused when it would start). A
+ * refused goal is recorded with its reason and moves nothing. Returns 0 if
+ * accepted, -1 if refused.
  */
 int app_ctl_submit_goal(app_ctl_t *a, const app_goal_t *g, char *reason, size_t len);
+
+/**
+ * A new report of the safety module (its verdict and cause text, e.g. "safety module: E-stop
+ * (pendant)"), acted on at the start of the next app_ctl_cycle, once: ESTOP → state ESTOP (code
+ * safety_estop) from any state but INIT and ESTOP; IDLED while torque is on (HOLD, ACTIVE) → FAULT
+ * (code safety_idle); OK → nothing. Call it only when the report changed (wam_bus safety.seq).
+ */
+void app_ctl_set_safety(app_ctl_t *a, app_safety_t s, const char *text);
+
+/**
+ * The link–obstacle proximities (base frame) the next cycles' redundancy resolution sees (FCC/OA):
+ * obstacles or the robot's own body, computed outside the controller. n is capped at
+ * STRATEGY_MAX_PROXIMITIES; n = 0 clears them.
+ */
+void app_ctl_set_proximities(app_ctl_t *a, const proximity_t *p, int n);
 
 /** One control cycle from the measured positions q_meas (rad). link_ok false → fault. */
 void app_ctl_cycle(app_ctl_t *a, const real_t *q_meas, bool link_ok, app_cycle_out_t *out);

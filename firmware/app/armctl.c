@@ -26,7 +26,9 @@
 #include <string.h>
 #include <time.h>
 
+#include "app_body.h"
 #include "app_ctl.h"
+#include "body_config.h"
 #include "bus_config.h"
 #include "can.h"
 #include "can_inproc.h"
@@ -65,7 +67,7 @@ typedef struct {
 } args_t;
 
 /* Controller-side fault injection (--fault; the simulator-side keys go to sim_fault_parse). */
-enum { FI_GOAL_NONE = 0, FI_GOAL_NAN, FI_GOAL_INF, FI_GOAL_OUT_OF_WORKSPACE, FI_GOAL_UNREACHABLE };
+enum { FI_GOAL_NONE = 0, FI_GOAL_NAN, FI_GOAL_INF, FI_GOAL_OUT_OF_WORKSPACE, FI_GOAL_UNREACHABLE, FI_GOAL_JOINT_LIMIT };
 typedef struct {
     int64_t start_cycle;    /* the control cycle the injection happens in (-1: none) */
     bool estop;             /* operator E-stop (the ARM_OPERATOR_CMD path) */
@@ -76,6 +78,8 @@ typedef struct {
 } ctl_fault_t;
 
 static volatile sig_atomic_t g_stop;
+/* the humanoid's whole-body layer when the scenario has a [body] (for the summary) */
+static const app_body_t *g_body;
 
 static void on_signal(int sig)
 {
@@ -701,15 +705,15 @@ static int ctl_fault_parse(ctl_fault_t *cf, const char *kv, double rate_hz, char
         return 0;
     }
     if (kl == 4 && strncmp(kv, "goal", kl) == 0) {
-        static const char *const names[] = {"", "nan", "inf", "out_of_workspace", "unreachable"};
-        for (int i = 1; i < 5; i++) {
+        static const char *const names[] = {"", "nan", "inf", "out_of_workspace", "unreachable", "joint_limit"};
+        for (int i = 1; i < 6; i++) {
             if (strcmp(v, names[i]) == 0) {
                 cf->goal = i;
                 cf->any_ctl_key = true;
                 return 0;
             }
         }
-        snprintf(err, errlen, "fault goal = '%s': not nan, inf, out_of_workspace or unreachable", v);
+        snprintf(err, errlen, "fault goal = '%s': not nan, inf, out_of_workspace, unreachable or joint_limit", v);
         return -1;
     }
     return 1;
@@ -764,6 +768,16 @@ static void bad_goal(int kind, const app_ctl_t *app, armlcm_cartesian_goal_t *m)
         m->target.position_m[1] = 0.0;
         m->target.position_m[2] = 0.5;
         break;
+    case FI_GOAL_JOINT_LIMIT: {
+        /* the tool point swung about the base's z axis (joint 1, the base yaw) to 0.25 rad past joint 1's
+         * upper limit, same radius and height: reachable with the other joints' help (the reach check
+         * passes), but the line, with the fixed joint held (policy fixed), drives joint 1 into its limit */
+        double r = hypot(app->tool_p[0], app->tool_p[1]);
+        double az = r_to_double(app->m->joint[0].q_max_rad) + 0.25;
+        m->target.position_m[0] = r * cos(az);
+        m->target.position_m[1] = r * sin(az);
+        break;
+    }
     default:
         /* inside the reach sphere but through the base: no configuration within the joint limits */
         m->target.position_m[0] = 0.0;
@@ -802,6 +816,9 @@ static int write_summary(const char *path, const args_t *A, const app_ctl_t *a, 
     fprintf(f, "  \"can_lost_replies\": %llu,\n  \"can_late_replies\": %llu,\n  \"can_retries\": %llu,\n",
             (unsigned long long)wb->stats.lost_replies, (unsigned long long)wb->stats.late_replies,
             (unsigned long long)wb->stats.retries);
+    fprintf(f, "  \"can_resync_markers\": %llu,\n  \"can_unconfirmed_replies\": %llu,\n  \"can_safety_broadcasts\": %llu,\n",
+            (unsigned long long)wb->stats.resync_markers, (unsigned long long)wb->stats.unconfirmed_replies,
+            (unsigned long long)wb->stats.safety_broadcasts);
     fprintf(f, "  \"can_torque_saturations\": %llu,\n", (unsigned long long)wb->stats.saturated);
     fprintf(f, "  \"can_degraded_cycles\": %llu,\n  \"can_max_consecutive_miss\": %d,\n",
             (unsigned long long)wb->stats.degraded_cycles, wb->stats.max_consecutive_miss);
@@ -845,6 +862,10 @@ static int write_summary(const char *path, const args_t *A, const app_ctl_t *a, 
     fprintf(f, "],\n");
     if (pl != NULL) {
         sim_node_write_json(&pl->node, f);
+        fprintf(f, ",\n");
+    }
+    if (g_body != NULL) {
+        app_body_write_json(g_body, f);
         fprintf(f, ",\n");
     }
     app_metrics_write_json(a, f);
@@ -1006,6 +1027,37 @@ int main(int argc, char **argv)
         fprintf(stderr, "armctl: %s\n", err);
         return 2;
     }
+    /* the humanoid: the pelvis drives follow the arm's motors on the bus (docs/humanoid.md §8) */
+    static app_body_t body;
+    bool has_body = have_scn && scn.has_body;
+    real_t home_all[PUCK_MAX_MOTORS];
+    for (int i = 0; i < model.n_joints; i++) {
+        home_all[i] = q0[i];
+    }
+    if (has_body) {
+        static wb_body_t wb_body;
+        static pelvis_constraint_t cons;
+        static app_body_params_t bp;
+        body_constraint_info_t info;
+        if (body_config_load(scn.body_path, &wb_body, err, sizeof err) != 0 ||
+            body_constraint_load(scn.constraint_path, &cons, &info, err, sizeof err) != 0 ||
+            app_body_params_load(scn.body_controller_path, &bp, err, sizeof err) != 0 ||
+            app_body_init(&body, &bp, &wb_body, &cons, info.epsilon_m3, &scn, q0, scn.settle_s, err, sizeof err) != 0) {
+            fprintf(stderr, "armctl: %s\n", err);
+            return 2;
+        }
+        if (bus.n_motors != model.n_joints + WB_N_VARS) {
+            fprintf(stderr, "armctl: %s: [body] needs %d pelvis drives after the %d arm motors on the bus; the bus has %d motors\n",
+                    A.scenario, WB_N_VARS, model.n_joints, bus.n_motors);
+            return 2;
+        }
+        app_body_home_mount(&body, home_all + model.n_joints);
+        g_body = &body;
+    } else if (bus.n_motors != model.n_joints) {
+        fprintf(stderr, "armctl: %s: the bus has %d motors but the arm %d joints (body drives need a scenario [body])\n",
+                robot_path, bus.n_motors, model.n_joints);
+        return 2;
+    }
 
     /* ---- CAN ---- */
     const char *ifname = A.can ? A.can : bus.interface;
@@ -1041,6 +1093,14 @@ int main(int argc, char **argv)
             sim_config_defaults(&scfg, model.n_joints);
         }
         sim_node_t *sn = &plant.node;
+        static sim_scene_t scene;
+        if (have_scn && scn.scene_path[0]) {
+            if (sim_scene_load(scn.scene_path, &scene, err, sizeof err) != 0) {
+                fprintf(stderr, "armctl: %s\n", err);
+                return 2;
+            }
+            sn->scene = &scene;
+        }
         sn->m = &model;
         sn->bus = &bus;
         sn->scfg = &scfg;
@@ -1117,7 +1177,7 @@ int main(int argc, char **argv)
     const char *status = "completed";
     wam_bus_err_t be = wam_bus_init(&wb, &can, &bus);
     if (be == WAM_BUS_OK) {
-        be = wam_bus_startup(&wb, q0);
+        be = wam_bus_startup(&wb, home_all);
     }
     if (be != WAM_BUS_OK) {
         snprintf(err, sizeof err, "start-up failed: %s: %s", wam_bus_strerror(be), wb.msg);
@@ -1233,10 +1293,22 @@ int main(int argc, char **argv)
             }
 
             (void)wam_bus_request_positions(&wb);
-            real_t q[CHAIN_MAX_JOINTS];
+            real_t q[PUCK_MAX_MOTORS];
             wam_link_status_t ls = wam_bus_collect_positions(&wb, q);
+            /* the safety module's broadcast (E-stop, its torque/velocity/heartbeat fault): acted on in this cycle */
+            static uint32_t safety_seq;
+            if (wb.safety.seq != safety_seq) {
+                safety_seq = wb.safety.seq;
+                char st[APP_REASON_LEN];
+                app_ctl_set_safety(&app, (app_safety_t)wam_bus_safety(&wb, st, sizeof st), st);
+            }
             app_cycle_out_t out;
             app_ctl_cycle(&app, q, ls != WAM_LINK_FAULT, &out);
+            real_t tau_all[PUCK_MAX_MOTORS];
+            memcpy(tau_all, out.tau_nm, sizeof(real_t) * (size_t)model.n_joints);
+            if (has_body) {
+                app_body_cycle(&body, &app, q + model.n_joints, 1.0 / P.rate_hz, tau_all + model.n_joints);
+            }
             if (out.pucks_idle && app.sup.state != SUP_IDLE && app.sup.state != SUP_INIT) {
                 static bool held;
                 if (!held) {
@@ -1257,7 +1329,7 @@ int main(int argc, char **argv)
                 g_fi.first_fault_state = (int)app.sup.state;
                 g_fi.link_first_miss_cycle = miss_start;
             }
-            (void)wam_bus_send_torques(&wb, out.tau_nm);
+            (void)wam_bus_send_torques(&wb, tau_all);
             if (CF.kill && this_cycle == CF.start_cycle) {
                 fprintf(stderr, "armctl: fault injection: killing myself (SIGKILL) after cycle %lld\n",
                         (long long)this_cycle);
@@ -1313,7 +1385,8 @@ int main(int argc, char **argv)
                 status = have_scn ? "timeout" : "completed";
                 break;
             }
-            if (have_scn && n_sched == scn.n_goals && app_ctl_idle_motion(&app) && app.sup.state == SUP_HOLD) {
+            if (have_scn && n_sched == scn.n_goals && (!has_body || app_body_done(&body)) && app_ctl_idle_motion(&app) &&
+                app.sup.state == SUP_HOLD) {
                 if (t_done < 0) {
                     t_done = app.t_s;
                 }

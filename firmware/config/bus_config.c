@@ -50,7 +50,7 @@ static const key_def_t safety_keys[] = {
 static const key_def_t puck_keys[] = {
     PK("node_id", K_INT, node_id, 1, 31),
     PK("motor", K_INT, motor, 1, PUCK_MAX_MOTORS),
-    PK("torque_group", K_GROUP, torque_group, 1, 2),
+    PK("torque_group", K_GROUP, torque_group, 1, 13), /* 1, 2 (WAM) or 13 (pelvis); checked in validate */
     PK("pidx", K_INT, pidx, 1, 4),
     PK("vers", K_INT, vers, 0, 100000),
     PK("role", K_INT, role, 0, 65535),
@@ -62,6 +62,7 @@ typedef struct {
     cfg_error_t *err;
     bus_config_t *b;
     long n_joints;
+    long n_motors; /* [bus] n_motors: the arm's joints plus body drives (0 = n_joints) */
     unsigned bus_seen, safety_seen, tx_seen;
     unsigned puck_seen[BUS_MAX_PUCKS];
     int any_section; /* bit 0 bus, 1 bus_safety, 2 transmission */
@@ -115,11 +116,14 @@ static int set_key(loader_t *L, const key_def_t *defs, int n, unsigned *seen, vo
     return 0;
 }
 
+/* Motors on the bus: the arm's n_joints, or [bus] n_motors when the bus also carries body drives. */
+static int motor_count(const loader_t *L) { return (int)(L->n_motors > 0 ? L->n_motors : L->n_joints); }
+
 static int parse_int_list(loader_t *L, const char *section, const char *key, const char *value, int32_t *out,
                           long lo, long hi)
 {
     double v[PUCK_MAX_MOTORS];
-    int n = (int)L->n_joints;
+    int n = motor_count(L);
     if (n < 1 || cfg_parse_vector(value, v, n) != 0) {
         cfg_error(L->err, section, key, "'%s' is not %d integers ([robot] n_joints must come first)", value, n);
         return 0;
@@ -136,7 +140,7 @@ static int parse_int_list(loader_t *L, const char *section, const char *key, con
 
 static int handle_transmission(loader_t *L, const char *section, const char *key, const char *value)
 {
-    int n = (int)L->n_joints;
+    int n = motor_count(L);
     int row = 0;
     if (sscanf(key, "j2mp_row%d", &row) == 1) {
         char canon[32];
@@ -160,10 +164,10 @@ static int handle_transmission(loader_t *L, const char *section, const char *key
     int32_t *dst;
     long lo = 1, hi = 1 << 20;
     if (strcmp(key, "cts_counts_per_rev") == 0) {
-        bit = 1u << 10;
+        bit = 1u << 20;
         dst = L->b->cts;
     } else if (strcmp(key, "ipnm_counts_per_nm") == 0) {
-        bit = 1u << 11;
+        bit = 1u << 21;
         dst = L->b->ipnm;
     } else {
         cfg_error(L->err, section, key, "unknown key");
@@ -193,6 +197,17 @@ static int handler(void *user, const char *section, const char *key, const char 
     }
     if (strcmp(section, "bus") == 0) {
         L->any_section |= 1;
+        if (strcmp(key, "n_motors") == 0) {
+            /* optional, before [transmission] and [puckN]: the humanoid's bus also drives its pelvis */
+            if (L->n_joints < 1 || L->n_motors != 0 || cfg_parse_int(value, &L->n_motors) != 0 ||
+                L->n_motors < L->n_joints || L->n_motors > PUCK_MAX_MOTORS) {
+                cfg_error(L->err, section, key, "'%s' is not an integer in [robot] n_joints..%d (given once, after n_joints)",
+                          value, PUCK_MAX_MOTORS);
+                L->n_motors = -1;
+                return 0;
+            }
+            return 1;
+        }
         return set_key(L, bus_keys, N_OF(bus_keys), &L->bus_seen, L->b, section, key, value);
     }
     if (strcmp(section, "bus_safety") == 0) {
@@ -205,8 +220,9 @@ static int handler(void *user, const char *section, const char *key, const char 
     }
     int idx = cfg_section_index(section, "puck", BUS_MAX_PUCKS);
     if (idx > 0) {
-        if (L->n_joints < 1 || idx > L->n_joints) {
-            cfg_error(L->err, section, key, "puck section beyond [robot] n_joints = %ld", L->n_joints);
+        if (L->n_joints < 1 || idx > motor_count(L)) {
+            cfg_error(L->err, section, key, "puck section beyond the %d motors ([robot] n_joints, [bus] n_motors)",
+                      motor_count(L));
             return 0;
         }
         return set_key(L, puck_keys, N_OF(puck_keys), &L->puck_seen[idx - 1], &L->b->puck[idx - 1], section, key,
@@ -245,7 +261,7 @@ static int validate(loader_t *L)
 {
     cfg_error_t *e = L->err;
     bus_config_t *b = L->b;
-    int n = (int)L->n_joints;
+    int n = motor_count(L);
     if (n < 1) {
         cfg_error(e, "robot", "n_joints", "missing");
         return -1;
@@ -262,11 +278,11 @@ static int validate(loader_t *L)
             return -1;
         }
     }
-    if (!(L->tx_seen & (1u << 10))) {
+    if (!(L->tx_seen & (1u << 20))) {
         cfg_error(e, "transmission", "cts_counts_per_rev", "missing");
         return -1;
     }
-    if (!(L->tx_seen & (1u << 11))) {
+    if (!(L->tx_seen & (1u << 21))) {
         cfg_error(e, "transmission", "ipnm_counts_per_nm", "missing");
         return -1;
     }
@@ -281,10 +297,16 @@ static int validate(loader_t *L)
         }
         const bus_puck_cfg_t *p = &b->puck[i];
         if (motors & (1u << p->motor) || p->motor > n) {
-            cfg_error(e, s, "motor", "motor %d used twice or beyond n_joints", p->motor);
+            cfg_error(e, s, "motor", "motor %d used twice or beyond the %d motors", p->motor, n);
             return -1;
         }
         motors |= 1u << p->motor;
+        if (p->torque_group != PUCK_GRP_LOWER_WAM && p->torque_group != PUCK_GRP_UPPER_WAM &&
+            p->torque_group != PUCK_GRP_PELVIS) {
+            cfg_error(e, s, "torque_group", "%u is not a packed-torque group (1, 2 or 13)",
+                      (unsigned)(p->torque_group & 0x1Fu));
+            return -1;
+        }
         if (p->node_id == b->safety_node_id) {
             cfg_error(e, s, "node_id", "%d is the safety module's node ID", p->node_id);
             return -1;

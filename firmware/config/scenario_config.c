@@ -15,6 +15,8 @@ typedef struct {
     scenario_t *s;
     unsigned scenario_seen;
     unsigned goal_seen[SCN_MAX_GOALS];
+    unsigned body_seen;
+    unsigned reach_seen[SCN_MAX_REACHES];
     int n_q_start, n_q_seed;
 } loader_t;
 
@@ -167,6 +169,74 @@ static int handle_goal(loader_t *L, int idx, const char *sec, const char *key, c
     return 0;
 }
 
+enum { BSEEN_BODY = 1, BSEEN_CONSTRAINT = 2, BSEEN_CONTROLLER = 4, BSEEN_PELVIS = 8 };
+enum { RSEEN_TARGET = 1, RSEEN_QUAT = 2 };
+
+static int handle_body(loader_t *L, const char *sec, const char *key, const char *value)
+{
+    scenario_t *s = L->s;
+    s->has_body = true;
+    static const char *const keys[] = {"body", "constraint", "controller", "pelvis"};
+    char *const dst[] = {s->body_path, s->constraint_path, s->body_controller_path, NULL};
+    for (int k = 0; k < 4; k++) {
+        if (strcmp(key, keys[k]) != 0) {
+            continue;
+        }
+        if (L->body_seen & (1u << k)) {
+            cfg_error(L->err, sec, key, "given twice");
+            return 0;
+        }
+        L->body_seen |= 1u << k;
+        if (dst[k] != NULL) {
+            return copy_text(L, sec, key, value, dst[k], SCN_PATH_LEN);
+        }
+        if (strcmp(value, "optimise") == 0 || strcmp(value, "fixed") == 0) {
+            s->pelvis_optimise = value[0] == 'o';
+            return 1;
+        }
+        return bad(L, sec, key, value, "optimise or fixed");
+    }
+    cfg_error(L->err, sec, key, "unknown key");
+    return 0;
+}
+
+static int handle_reach(loader_t *L, int idx, const char *sec, const char *key, const char *value)
+{
+    scn_reach_t *r = &L->s->reach[idx - 1];
+    if (idx > L->s->n_reaches) {
+        L->s->n_reaches = idx;
+    }
+    if (strcmp(key, "target_m") == 0) {
+        L->reach_seen[idx - 1] |= RSEEN_TARGET;
+        return cfg_parse_vector(value, r->target_m, 3) == 0 ? 1 : bad(L, sec, key, value, "3 numbers x, y, z");
+    }
+    if (strcmp(key, "target_quat_wxyz") == 0) {
+        L->reach_seen[idx - 1] |= RSEEN_QUAT;
+        if (cfg_parse_vector(value, r->target_quat_wxyz, 4) != 0) {
+            return bad(L, sec, key, value, "4 numbers w, x, y, z");
+        }
+        double n2 = 0;
+        for (int i = 0; i < 4; i++) {
+            n2 += r->target_quat_wxyz[i] * r->target_quat_wxyz[i];
+        }
+        if (!(fabs(n2 - 1.0) < 1e-6)) {
+            cfg_error(L->err, sec, key, "not a unit quaternion (norm² %g)", n2);
+            return 0;
+        }
+        return 1;
+    }
+    if (strcmp(key, "box") == 0) {
+        long v;
+        if (cfg_parse_int(value, &v) != 0 || v < -1 || v > 100000) {
+            return bad(L, sec, key, value, "a box index (-1 = none)");
+        }
+        r->box = (int)v;
+        return 1;
+    }
+    cfg_error(L->err, sec, key, "unknown key");
+    return 0;
+}
+
 static int handler(void *user, const char *section, const char *key, const char *value)
 {
     loader_t *L = user;
@@ -216,6 +286,13 @@ static int handler(void *user, const char *section, const char *key, const char 
     int gi = cfg_section_index(section, "goal", SCN_MAX_GOALS);
     if (gi > 0) {
         return handle_goal(L, gi, section, key, value);
+    }
+    if (strcmp(section, "body") == 0) {
+        return handle_body(L, section, key, value);
+    }
+    int ri = cfg_section_index(section, "reach", SCN_MAX_REACHES);
+    if (ri > 0) {
+        return handle_reach(L, ri, section, key, value);
     }
     if (strcmp(section, "telemetry") == 0) {
         if (strcmp(key, "status_rate_hz") == 0) {
@@ -313,6 +390,9 @@ static void set_defaults(scenario_t *s)
         s->goal[i].loop = SCN_LOOP_CLOSED;
         s->goal[i].policy = SCN_POLICY_FIXED;
     }
+    for (int i = 0; i < SCN_MAX_REACHES; i++) {
+        s->reach[i].box = -1;
+    }
 }
 
 static int finish(loader_t *L, cfg_error_t *e)
@@ -343,6 +423,35 @@ static int finish(loader_t *L, cfg_error_t *e)
         }
         if (s->goal[i].policy == SCN_POLICY_SINE && !(s->goal[i].sine_period_s > 0.0)) {
             cfg_error(e, sec, "sine_period_s", "policy sine needs a period > 0");
+            return cfg_error_finish(e, 0);
+        }
+    }
+    if (s->n_reaches > 0 && !s->has_body) {
+        cfg_error(e, "reach1", "target_m", "reaches need a [body] section");
+        return cfg_error_finish(e, 0);
+    }
+    if (s->has_body) {
+        static const char *const bkeys[] = {"body", "constraint", "controller", "pelvis"};
+        for (int k = 0; k < 4; k++) {
+            if (!(L->body_seen & (1u << k))) {
+                cfg_error(e, "body", bkeys[k], "missing");
+                return cfg_error_finish(e, 0);
+            }
+        }
+        if (s->n_goals > 0) {
+            cfg_error(e, "goal1", "kind", "a [body] scenario runs [reachN] sections, not lines");
+            return cfg_error_finish(e, 0);
+        }
+    }
+    for (int i = 0; i < s->n_reaches; i++) {
+        char sec[16];
+        snprintf(sec, sizeof sec, "reach%d", i + 1);
+        if (!(L->reach_seen[i] & RSEEN_TARGET)) {
+            cfg_error(e, sec, "target_m", "missing (reaches must be numbered 1, 2, ... without gaps)");
+            return cfg_error_finish(e, 0);
+        }
+        if (!(L->reach_seen[i] & RSEEN_QUAT)) {
+            cfg_error(e, sec, "target_quat_wxyz", "missing");
             return cfg_error_finish(e, 0);
         }
     }

@@ -30,6 +30,15 @@
  *   [controller_set] "section.key = value" lines applied to the controller
  *               file before it is parsed (e.g. closed_loop.gain_pos_1_s = 10):
  *               what this experiment changes in the controller, in one place
+ *   [body]      (humanoid, issue 9) body (path: config/robots/hubo_body.ini), constraint
+ *               (path: the Monte Carlo shell), controller (path: the whole-body
+ *               controller file, config/controllers/hubo_whole_body.ini), pelvis =
+ *               optimise | fixed (fixed = the baseline: the arm reaches alone)
+ *   [reachN]    N = 1..SCN_MAX_REACHES, run in order (needs [body]): target_m (tool
+ *               point, world frame = the ground between the feet, m), target_quat_wxyz
+ *               (tool orientation, world), box (index of the grasped debris box,
+ *               information only); between reaches the arm returns to [start] and the
+ *               pelvis to its nominal stance
  *   [variant.X] overrides "section.key = value" applied by tools/hil
  *               (--variant X); skipped here.
  * Unknown sections or keys, missing required keys and values that do not
@@ -47,6 +56,7 @@
 #define SCN_PATH_LEN 256
 #define SCN_TEXT_LEN 160
 #define SCN_MAX_CONTROLLER_SET 16
+#define SCN_MAX_REACHES 32
 
 typedef enum {
     SCN_MODE_LOCKSTEP = 0, /* the CAN traffic is the clock */
@@ -81,6 +91,13 @@ typedef struct {
     double sine_amplitude_rad;  /* POLICY_SINE */
     double sine_period_s;       /* POLICY_SINE */
 } scn_goal_t;
+
+/** One whole-body reach (the humanoid's debris experiment): a tool pose in the world frame. */
+typedef struct {
+    double target_m[3];        /* tool point, world (m) */
+    double target_quat_wxyz[4]; /* tool orientation, world (unit quaternion) */
+    int box;                   /* the debris box it grasps (information; -1 = none) */
+} scn_reach_t;
 
 typedef struct {
     char name[64];
@@ -117,6 +134,14 @@ typedef struct {
 
     int n_servo_kp, n_servo_ki, n_servo_kd; /* values given (0 = default) */
     double servo_kp[CHAIN_MAX_JOINTS], servo_ki[CHAIN_MAX_JOINTS], servo_kd[CHAIN_MAX_JOINTS];
+
+    bool has_body;
+    char body_path[SCN_PATH_LEN];
+    char constraint_path[SCN_PATH_LEN];
+    char body_controller_path[SCN_PATH_LEN];
+    bool pelvis_optimise;      /* [body] pelvis = optimise (true) | fixed */
+    int n_reaches;
+    scn_reach_t reach[SCN_MAX_REACHES];
 
     int n_controller_set;
     char ctl_section[SCN_MAX_CONTROLLER_SET][32];

@@ -8,8 +8,10 @@ vec3_t dynamics_link_com(const chain_model_t *m, const kin_state_t *ks, int link
 
 vec3_t dynamics_gravity_base(const chain_model_t *m)
 {
-    /* base.R maps base-frame vectors into the world: g_base = Rᵀ·g_world */
-    return mat3_tmul_vec(&m->base.R, m->gravity_m_s2);
+    /* kinematics_compute's frames already include the base transform (frame 0 = base), so they and
+     * gravity_m_s2 are both in the model's world frame: no rotation (rotating by base.Rᵀ was wrong for
+     * any rotated base, e.g. the HUBO arm's: 16 N·m error on joint 1, found in the humanoid HIL) */
+    return m->gravity_m_s2;
 }
 
 void dynamics_gravity_torques(const chain_model_t *m, const kin_state_t *ks, real_t *tau_nm)

@@ -18,7 +18,7 @@
 /** Centre of mass of link i (1-based) in the base frame, m. */
 vec3_t dynamics_link_com(const chain_model_t *m, const kin_state_t *ks, int link_1based);
 
-/** Gravity in the base frame (m/s²): the model's world gravity rotated by the base rotation. */
+/** Gravity (m/s²) in the frame kinematics_compute expresses its frames in (the model's world, base included). */
 vec3_t dynamics_gravity_base(const chain_model_t *m);
 
 /** Holding torques τ_g (N·m, n values) for the configuration of ks. */

@@ -421,7 +421,7 @@ int32_t puck_torque_saturate(int32_t v)
 
 puck_err_t puck_encode_torques(can_frame_t *f, uint32_t group, const int32_t v[4])
 {
-    if (group != PUCK_GRP_LOWER_WAM && group != PUCK_GRP_UPPER_WAM) {
+    if (group != PUCK_GRP_LOWER_WAM && group != PUCK_GRP_UPPER_WAM && group != PUCK_GRP_PELVIS) {
         return PUCK_E_ARG;
     }
     bool sat = false;

@@ -49,6 +49,7 @@ typedef struct {
 #define PUCK_GRP_HAND 0x405u           /* BarrettHand pucks 11-14 */
 #define PUCK_GRP_OTHER 0x406u          /* pucks answer other GETs here */
 #define PUCK_GRP_SECONDARY_POS 0x407u  /* secondary encoder replies */
+#define PUCK_GRP_PELVIS 0x40Du         /* project choice: packed torques of the humanoid's pelvis drives (GRPB = 13) */
 
 /** Bus ID of a frame from node `from` to node or group `to` (0x400 | g). */
 uint32_t puck_bus_id(int from, uint32_t to);
@@ -236,7 +237,7 @@ puck_err_t puck_decode_position(const can_frame_t *f, int *node, int32_t *counts
 /** v saturated to ±PUCK_MAX_TORQUE. */
 int32_t puck_torque_saturate(int32_t v);
 /**
- * Packed torques to `group` (0x401 or 0x402): DLC 8, [0xAA] then four 14-bit
+ * Packed torques to `group` (0x401, 0x402, or the humanoid's 0x40D): DLC 8, [0xAA] then four 14-bit
  * two's-complement values, MSB first (slot i = puck with PIDX i+1). Values are
  * saturated to ±8191; returns PUCK_E_SATURATED when any was (frame still valid).
  */
@@ -246,7 +247,8 @@ puck_err_t puck_decode_torques(const can_frame_t *f, uint32_t *group, int32_t v[
 
 /* ---- transmissions (real_t) ---------------------------------------------- */
 
-#define PUCK_MAX_MOTORS 7
+/* The WAM has 7 motors; the humanoid bus adds the 4 pelvis drives (docs/can.md "Node IDs"). */
+#define PUCK_MAX_MOTORS 11
 
 /**
  * The WAM's joint <-> motor maps (libbarrett LowLevelWam):
@@ -256,7 +258,7 @@ puck_err_t puck_decode_torques(const can_frame_t *f, uint32_t *group, int32_t v[
  * j2mp carries the shoulder (motors 2-3) and wrist (motors 5-6) differentials.
  */
 typedef struct {
-    int n;                                          /* joints = motors, 1..7 */
+    int n;                                          /* joints = motors, 1..PUCK_MAX_MOTORS */
     real_t j2mp[PUCK_MAX_MOTORS][PUCK_MAX_MOTORS];  /* motor rad per joint rad */
     real_t m2jp[PUCK_MAX_MOTORS][PUCK_MAX_MOTORS];  /* joint rad per motor rad */
     int32_t cts[PUCK_MAX_MOTORS];                   /* encoder counts per motor revolution */
@@ -266,7 +268,7 @@ typedef struct {
 
 /**
  * Fills t from j2mp (row-major n×n), CTS and IPNM per motor; computes m2jp
- * by Gauss-Jordan elimination. PUCK_E_ARG for n outside 1..7 or CTS/IPNM
+ * by Gauss-Jordan elimination. PUCK_E_ARG for n outside 1..PUCK_MAX_MOTORS or CTS/IPNM
  * outside 1..2^20, PUCK_E_SINGULAR for a singular j2mp.
  */
 puck_err_t puck_transmission_init(puck_transmission_t *t, int n, const real_t *j2mp, const int32_t *cts,

@@ -3,7 +3,7 @@
 #include <stdio.h>
 #include <string.h>
 
-#define SAFETY_BROADCAST_ID 0x540u /* from node 10 to group 0: libbarrett BusManager discards it */
+#define SAFETY_BROADCAST_ID 0x540u /* from node 10 to group 0: libbarrett BusManager discards it; decoded here */
 #define WAKE_STAT_TIMEOUT_US 50000 /* libbarrett: GET STAT after the wake, 50 ms */
 #define IDLE_POLL_US 250000        /* libbarrett waitForWam */
 #define ACTIVE_POLL_US 50000       /* libbarrett wait for Shift-activate */
@@ -72,11 +72,79 @@ static int motor_of(const wam_bus_t *wb, int node)
     return i < 0 ? -1 : wb->cfg->puck[i].motor - 1;
 }
 
+/* Asks the safety module its MODE and PEN without waiting: the replies come through note_safety. */
+static void ask_safety(wam_bus_t *wb)
+{
+    static const puck_prop_t props[2] = {PUCK_P_MODE, PUCK_P_PEN};
+    for (int k = 0; k < 2; k++) {
+        can_frame_t f;
+        if (puck_encode_get(&f, (uint32_t)wb->cfg->safety_node_id, puck_prop_code(PUCK_TABLE_SAFETY_61, props[k])) ==
+            PUCK_OK) {
+            (void)send(wb, &f);
+        }
+    }
+}
+
+/*
+ * A frame of the safety module: its SET MODE broadcast to the pucks (0x540) or a reply. Updates
+ * wb->safety (a new report bumps seq); true when the frame was the module's (nothing else to do).
+ * may_ask: in the cycle's receive path, where the MODE/PEN GETs an IDLE broadcast prompts are sent
+ * (not inside a blocking GET, whose await would take their replies for its own).
+ */
+static bool note_safety(wam_bus_t *wb, const can_frame_t *f, bool may_ask)
+{
+    int sm = wb->cfg->safety_node_id;
+    if (sm == 0 || puck_id_from(f->id) != sm) {
+        return false;
+    }
+    wam_safety_t *s = &wb->safety;
+    puck_request_t r;
+    if (puck_decode_request(f, &r) == PUCK_OK && r.is_set && puck_id_is_group(r.to) &&
+        r.code == puck_prop_code(PUCK_TABLE_MOTOR_175, PUCK_P_MODE)) {
+        wb->stats.safety_broadcasts++;
+        s->puck_mode = r.value;
+        if (r.value == PUCK_MODE_TORQUE) {
+            if (s->idled) {
+                s->idled = false;
+                s->seq++;
+            }
+        } else if (wb->state == WAM_BUS_STATE_ACTIVE) {
+            /* every IDLE broadcast while ACTIVE is a new report: its cause is read again */
+            s->idled = true;
+            s->idle_cycle = wb->stats.cycles;
+            s->mode = -1;
+            s->pen = -1;
+            s->seq++;
+            s->asked = may_ask;
+            if (may_ask) {
+                ask_safety(wb);
+            }
+        }
+        return true;
+    }
+    int from, code;
+    int32_t v;
+    if (puck_decode_reply(f, &from, &code, &v) == PUCK_OK) {
+        int32_t *slot = code == puck_prop_code(PUCK_TABLE_SAFETY_61, PUCK_P_MODE)  ? &s->mode
+                        : code == puck_prop_code(PUCK_TABLE_SAFETY_61, PUCK_P_PEN) ? &s->pen
+                                                                                   : NULL;
+        if (slot != NULL && *slot != v) {
+            *slot = v;
+            s->seq += s->idled ? 1u : 0u;
+        }
+        return true;
+    }
+    return false;
+}
+
 /* A position reply that arrives outside collect: late (previous cycle) or stray. */
-static void note_frame_outside_cycle(wam_bus_t *wb, const can_frame_t *f)
+static void note_frame_outside_cycle(wam_bus_t *wb, const can_frame_t *f, bool in_cycle)
 {
     int node;
     int32_t counts;
+    if (note_safety(wb, f, in_cycle)) {
+        return;
+    }
     if (puck_decode_position(f, &node, &counts) == PUCK_OK) {
         int m = motor_of(wb, node);
         if (m >= 0) {
@@ -94,6 +162,9 @@ wam_bus_err_t wam_bus_init(wam_bus_t *wb, can_if_t *can, const bus_config_t *cfg
     wb->cfg = cfg;
     wb->n = cfg->n_pucks;
     wb->tx = cfg->tx;
+    wb->safety.puck_mode = -1;
+    wb->safety.mode = -1;
+    wb->safety.pen = -1;
     /* libbarrett's host filter: drop frames whose FROM field is the host (0). */
     can_filter_t flt = {.id = 0, .mask = PUCK_FROM_MASK, .invert = true};
     if (can_set_filters(can, &flt, 1) != CAN_OK) {
@@ -126,13 +197,14 @@ static wam_bus_err_t await_reply(wam_bus_t *wb, int node, int code, int64_t time
         int32_t v;
         puck_err_t pe = puck_decode_reply(&f, &from, &c, &v);
         if (pe == PUCK_OK && from == node && c == code) {
+            (void)note_safety(wb, &f, false); /* the safety module's MODE also feeds wb->safety */
             *value = v;
             return WAM_BUS_OK;
         }
         if (pe == PUCK_E_FORMAT) {
             wb->stats.bad_frames++;
         } else {
-            note_frame_outside_cycle(wb, &f);
+            note_frame_outside_cycle(wb, &f, false);
         }
     }
     return WAM_BUS_E_TIMEOUT;
@@ -453,6 +525,22 @@ wam_bus_err_t wam_bus_wait_active(wam_bus_t *wb)
 
 /* ---- per cycle ------------------------------------------------------------ */
 
+/* Read-only motor-puck properties whose GETs serve as markers (any GET is side-effect free; these are
+ * plain status words every motor firmware >= 175 answers). */
+static const puck_prop_t marker_props[WAM_BUS_MARKERS] = {
+    PUCK_P_VERS,  PUCK_P_ROLE,  PUCK_P_SN,   PUCK_P_ID,    PUCK_P_ERROR, PUCK_P_STAT,  PUCK_P_MODE,  PUCK_P_TEMP,
+    PUCK_P_PTEMP, PUCK_P_OTEMP, PUCK_P_BAUD, PUCK_P_THERM, PUCK_P_VBUS,  PUCK_P_GRPA,  PUCK_P_GRPB,  PUCK_P_GRPC};
+
+/* GET of this cycle's marker property to the puck at config index i. */
+static void send_marker(wam_bus_t *wb, int i)
+{
+    can_frame_t f;
+    if (puck_encode_get(&f, (uint32_t)wb->cfg->puck[i].node_id, wb->marker_code) == PUCK_OK &&
+        send(wb, &f) == WAM_BUS_OK) {
+        wb->stats.resync_markers++;
+    }
+}
+
 wam_bus_err_t wam_bus_request_positions(wam_bus_t *wb)
 {
     if (wb->state == WAM_BUS_STATE_INIT) {
@@ -464,17 +552,37 @@ wam_bus_err_t wam_bus_request_positions(wam_bus_t *wb)
         if (can_recv(wb->can, &f, 0) != CAN_OK) {
             break;
         }
-        note_frame_outside_cycle(wb, &f);
+        note_frame_outside_cycle(wb, &f, true);
     }
+    /* Pucks that missed the last cycle need this cycle's marker. When all missed (a lost GET P, or the
+     * whole link late), one of them, in turn, stands for all: markers to every puck would double the
+     * cycle's frames and overrun the deadline. */
+    bool all_missed = wb->n > 0;
     for (int m = 0; m < wb->n; m++) {
+        all_missed = all_missed && wb->miss[m] > 0;
+    }
+    int rep = (int)((wb->stats.cycles + 1) % (uint64_t)(wb->n > 0 ? wb->n : 1));
+    for (int i = 0; i < wb->n; i++) {
+        int m = wb->cfg->puck[i].motor - 1;
         wb->got[m] = false;
+        wb->pend[m] = false;
+        wb->marked[m] = false;
+        wb->resync[m] = wb->miss[m] > 0 && (!all_missed || i == rep);
     }
     wb->retries_left = wb->cfg->position_retries;
     wb->t_request_us = can_now_us(wb->can);
     wb->cycle_open = true;
     wb->stats.cycles++;
+    wb->marker_code = puck_prop_code(PUCK_TABLE_MOTOR_175, marker_props[wb->stats.cycles % WAM_BUS_MARKERS]);
     puck_encode_get_position(&f);
-    return send(wb, &f);
+    wam_bus_err_t e = send(wb, &f);
+    /* after GET P: the marker's reply comes after the position reply of this cycle's GET P */
+    for (int i = 0; i < wb->n && e == WAM_BUS_OK; i++) {
+        if (wb->resync[wb->cfg->puck[i].motor - 1]) {
+            send_marker(wb, i);
+        }
+    }
+    return e;
 }
 
 static int missing_count(const wam_bus_t *wb)
@@ -486,6 +594,14 @@ static int missing_count(const wam_bus_t *wb)
     return k;
 }
 
+/* Position replies still missing this cycle, plus 1 while the safety module's MODE/PEN asked in
+ * this cycle are not in (the cycle that sees its IDLE broadcast also gives the controller the cause). */
+static int waiting_count(const wam_bus_t *wb)
+{
+    const wam_safety_t *s = &wb->safety;
+    return missing_count(wb) + ((s->idled && s->asked && (s->mode < 0 || s->pen < 0)) ? 1 : 0);
+}
+
 static void retry_missing(wam_bus_t *wb)
 {
     if (missing_count(wb) == wb->n) {
@@ -494,14 +610,24 @@ static void retry_missing(wam_bus_t *wb)
         if (send(wb, &f) == WAM_BUS_OK) {
             wb->stats.retries++;
         }
+        for (int i = 0; i < wb->n; i++) {
+            int m = wb->cfg->puck[i].motor - 1;
+            if (wb->resync[m] && !wb->marked[m]) {
+                send_marker(wb, i); /* the same code: any reply to it answers this cycle */
+            }
+        }
         return;
     }
     for (int i = 0; i < wb->n; i++) {
-        if (!wb->got[wb->cfg->puck[i].motor - 1]) {
+        int m = wb->cfg->puck[i].motor - 1;
+        if (!wb->got[m]) {
             can_frame_t f;
             puck_encode_get(&f, (uint32_t)wb->cfg->puck[i].node_id, 48 /* P */);
             if (send(wb, &f) == WAM_BUS_OK) {
                 wb->stats.retries++;
+            }
+            if (wb->resync[m] && !wb->marked[m]) {
+                send_marker(wb, i);
             }
         }
     }
@@ -516,7 +642,11 @@ static void enter_fault(wam_bus_t *wb, int node)
     (void)wam_bus_safe_hold(wb);
 }
 
-/* A frame received while a cycle is open: a position reply of this cycle, or something else. */
+/*
+ * A frame received while a cycle is open: a position reply of this cycle, a marker reply, the
+ * safety module's, or something else. A resyncing puck's position reply waits (pend) for this
+ * cycle's marker reply; one after the marker answers a retry of this cycle.
+ */
 static void absorb_reply(wam_bus_t *wb, const can_frame_t *f)
 {
     int node;
@@ -529,16 +659,38 @@ static void absorb_reply(wam_bus_t *wb, const can_frame_t *f)
         } else if (wb->got[m]) {
             wb->stats.duplicate_replies++;
             wb->p[m] = counts;
+        } else if (wb->resync[m] && !wb->marked[m]) {
+            wb->pend[m] = true; /* the newest position heard, but maybe a late one of an earlier cycle */
+            wb->p[m] = counts;
         } else {
             wb->got[m] = true;
             wb->p[m] = counts;
             wb->stats.replies++;
         }
-    } else if (pe == PUCK_E_FORMAT) {
-        wb->stats.bad_frames++;
-    } else {
-        wb->stats.ignored_frames++;
+        return;
     }
+    if (pe == PUCK_E_FORMAT) {
+        wb->stats.bad_frames++;
+        return;
+    }
+    if (note_safety(wb, f, true)) {
+        return;
+    }
+    int code;
+    int32_t v;
+    if (puck_decode_reply(f, &node, &code, &v) == PUCK_OK) {
+        int m = motor_of(wb, node);
+        if (m >= 0 && wb->resync[m] && code == wb->marker_code) {
+            /* this cycle's marker: the puck's replies are in step again */
+            wb->marked[m] = true;
+            if (wb->pend[m] && !wb->got[m]) {
+                wb->got[m] = true;
+                wb->stats.replies++;
+            }
+            return;
+        }
+    }
+    wb->stats.ignored_frames++;
 }
 
 bool wam_bus_poll_positions(wam_bus_t *wb)
@@ -547,13 +699,13 @@ bool wam_bus_poll_positions(wam_bus_t *wb)
         return false;
     }
     can_frame_t f;
-    for (int guard = 0; guard < 64 && missing_count(wb) > 0; guard++) {
+    for (int guard = 0; guard < 64 && waiting_count(wb) > 0; guard++) {
         if (can_recv(wb->can, &f, 0) != CAN_OK) {
             break;
         }
         absorb_reply(wb, &f);
     }
-    return missing_count(wb) == 0;
+    return waiting_count(wb) == 0;
 }
 
 wam_link_status_t wam_bus_collect_positions(wam_bus_t *wb, real_t *jp)
@@ -563,7 +715,7 @@ wam_link_status_t wam_bus_collect_positions(wam_bus_t *wb, real_t *jp)
         int64_t deadline = wb->t_request_us + tmo;
         /* retry k (1..R) at t_request + k·tmo/(R+1): the last leaves time for the answers */
         int total = wb->cfg->position_retries;
-        for (int guard = 0; guard < 1000 && missing_count(wb) > 0; guard++) {
+        for (int guard = 0; guard < 1000 && waiting_count(wb) > 0; guard++) {
             int64_t now = can_now_us(wb->can);
             if (now >= deadline) {
                 break;
@@ -593,15 +745,18 @@ wam_link_status_t wam_bus_collect_positions(wam_bus_t *wb, real_t *jp)
                 wb->miss[m] = 0;
                 continue;
             }
-            wb->miss[m]++;
+            if (wb->pend[m]) {
+                wb->stats.unconfirmed_replies++;
+            }
+            wb->miss[m]++; /* its reply may still be on the way: the next cycle needs a marker */
             wb->stats.lost_replies++;
             if (wb->miss[m] > worst) {
                 worst = wb->miss[m];
                 worst_node = wb->cfg->puck[i].node_id;
             }
         }
-        if (worst > wb->stats.max_consecutive_miss) {
-            wb->stats.max_consecutive_miss = worst;
+        if (worst > wb->stats.max_consecutive_miss && wb->status != WAM_LINK_FAULT) {
+            wb->stats.max_consecutive_miss = worst; /* while the link is live: the run that made the FAULT */
         }
         if (worst == 0) {
             wb->stats.last_cycle_us = can_now_us(wb->can) - wb->t_request_us;
@@ -623,8 +778,8 @@ wam_link_status_t wam_bus_collect_positions(wam_bus_t *wb, real_t *jp)
 
 static wam_bus_err_t send_packed(wam_bus_t *wb, const int32_t *pt)
 {
-    static const uint32_t groups[2] = {PUCK_GRP_LOWER_WAM, PUCK_GRP_UPPER_WAM};
-    for (int g = 0; g < 2; g++) {
+    static const uint32_t groups[3] = {PUCK_GRP_LOWER_WAM, PUCK_GRP_UPPER_WAM, PUCK_GRP_PELVIS};
+    for (int g = 0; g < 3; g++) {
         int32_t slot[4] = {0, 0, 0, 0};
         bool used = false;
         for (int i = 0; i < wb->n; i++) {
@@ -637,7 +792,10 @@ static wam_bus_err_t send_packed(wam_bus_t *wb, const int32_t *pt)
             continue;
         }
         can_frame_t f;
-        (void)puck_encode_torques(&f, groups[g], slot);
+        if (puck_encode_torques(&f, groups[g], slot) == PUCK_E_ARG) {
+            snprintf(wb->msg, sizeof wb->msg, "group 0x%03X cannot carry packed torques", (unsigned)groups[g]);
+            return WAM_BUS_E_STATE;
+        }
         wam_bus_err_t e = send(wb, &f);
         if (e != WAM_BUS_OK) {
             return e;
@@ -667,4 +825,37 @@ wam_bus_err_t wam_bus_safe_hold(wam_bus_t *wb)
     wam_bus_err_t e = send_packed(wb, pt);
     wam_bus_err_t e2 = wam_bus_set_property(wb, PUCK_GRP_WAM, PUCK_P_MODE, PUCK_MODE_IDLE);
     return e != WAM_BUS_OK ? e : e2;
+}
+
+/* PEN fault fields, bits 0-14 in 3-bit one-hot groups (bit 2 = fault): wam.md §4, [LB] getPendantState. */
+static const char *const pen_fields[5] = {"velocity", "torque", "voltage", "heartbeat", "other"};
+
+wam_safety_event_t wam_bus_safety(const wam_bus_t *wb, char *text, size_t len)
+{
+    const wam_safety_t *s = &wb->safety;
+    char buf[200];
+    if (text == NULL || len == 0) {
+        text = buf;
+        len = sizeof buf;
+    }
+    if (!s->idled) {
+        snprintf(text, len, "safety module %s", s->puck_mode == PUCK_MODE_TORQUE ? "active" : "not active");
+        return WAM_SAFETY_OK;
+    }
+    char faults[96] = "";
+    size_t k = 0;
+    for (int ch = 0; ch < 5 && s->pen >= 0; ch++) {
+        if (((uint32_t)s->pen >> (3 * ch)) & 4u) {
+            int w = snprintf(faults + k, sizeof faults - k, "%s%s fault", k ? ", " : "", pen_fields[ch]);
+            k = (w > 0 && (size_t)w < sizeof faults - k) ? k + (size_t)w : k;
+        }
+    }
+    const char *cause = faults[0] ? faults : (s->pen < 0 ? "cause not read yet" : NULL);
+    if (s->mode == SAFETY_MODE_ESTOP) {
+        snprintf(text, len, "safety module: E-stop (%s)", cause ? cause : "pendant");
+        return WAM_SAFETY_ESTOP;
+    }
+    snprintf(text, len, "safety module idled the pucks (%s)",
+             s->mode < 0 ? "cause not read yet" : (cause ? cause : "Shift-idle"));
+    return WAM_SAFETY_IDLED;
 }

@@ -30,11 +30,32 @@
  * miss_cycles_fault consecutive misses make it FAULT (latched): zero torques
  * and SET MODE = IDLE to 0x404 (the pucks brake), and every later torque
  * frame carries zeros.
+ *
+ * Late replies (the protocol has no sequence numbers): a puck that missed a
+ * cycle may still have its reply in flight, and that reply would arrive in
+ * the next cycle looking fresh. So until such a puck is back in step, every
+ * GET P is followed by a GET of a marker property to it, whose code rotates
+ * each cycle through WAM_BUS_MARKERS codes (the reply echoes the code: a
+ * sequence number of sorts). A puck answers in order, so its position reply
+ * counts as this cycle's only if this cycle's marker reply follows it (or
+ * precedes a later one, a retry's); otherwise the puck missed the cycle (the
+ * position is still taken as the newest heard). A link whose replies come a
+ * period or more late thus misses every cycle and goes FAULT after
+ * miss_cycles_fault cycles, like a silent puck. When every puck missed the
+ * last cycle (a lost GET P, or the whole link late), one of them in turn
+ * stands for all (markers to all would double the cycle's frames past the
+ * deadline). No extra frame while every puck answers in time.
+ *
+ * The safety module's SET MODE broadcasts (0x540, libbarrett discards them)
+ * are decoded: an IDLE broadcast while ACTIVE makes wam_bus ask the module
+ * its MODE and PEN (no waiting: the replies are taken in the cycle's
+ * receive path), and wam_bus_safety gives the verdict with its cause.
  */
 #ifndef ARM_WAM_BUS_H
 #define ARM_WAM_BUS_H
 
 #include <stdbool.h>
+#include <stddef.h>
 #include <stdint.h>
 
 #include "bus_config.h"
@@ -78,12 +99,37 @@ typedef struct {
     uint64_t retries;           /* individual GET P re-requests */
     uint64_t degraded_cycles;   /* cycles that ended DEGRADED */
     uint64_t property_retries;  /* GETs re-sent during start-up */
-    uint64_t ignored_frames;    /* safety broadcasts (0x540) and frames of other kinds */
+    uint64_t ignored_frames;    /* frames of other kinds */
+    uint64_t resync_markers;    /* marker GETs sent to pucks that missed a cycle (see above) */
+    uint64_t unconfirmed_replies; /* puck-cycles with a position reply but not this cycle's marker (missed) */
+    uint64_t safety_broadcasts; /* the safety module's SET MODE broadcasts (0x540) */
     uint64_t bad_frames;        /* frames that break the protocol */
     uint64_t saturated;         /* motor torques clamped at ±8191 */
-    int max_consecutive_miss;   /* worst run of misses of any puck */
+    int max_consecutive_miss;   /* worst run of misses of any puck (until the link FAULT) */
     int64_t last_cycle_us;      /* GET P to last reply of the last complete cycle */
 } wam_bus_stats_t;
+
+/* Marker property codes a resyncing puck is asked for, one per cycle in turn (>= miss_cycles_fault at
+ * 500 Hz and 1 kHz: a stream late by a whole multiple of them is first silent for that many cycles). */
+#define WAM_BUS_MARKERS 16
+
+/** The safety module's verdict for the controller (wam_bus_safety). */
+typedef enum {
+    WAM_SAFETY_OK = 0, /* no IDLE broadcast while ACTIVE (or TORQUE broadcast since) */
+    WAM_SAFETY_IDLED,  /* it set the pucks IDLE while ACTIVE: a torque/velocity/heartbeat fault or Shift-idle */
+    WAM_SAFETY_ESTOP,  /* the same, and it reports MODE = E-stop */
+} wam_safety_event_t;
+
+/** What the safety module has told the bus: its broadcasts and the MODE/PEN replies they prompt. */
+typedef struct {
+    int32_t puck_mode; /* the MODE it last broadcast to the pucks (PUCK_MODE_*), -1: none yet */
+    int32_t mode;      /* its own MODE (SAFETY_MODE_*) from the last reply, -1: unknown */
+    int32_t pen;       /* its PEN word from the last reply, -1: unknown */
+    bool idled;        /* an IDLE broadcast came while the bus was ACTIVE (until a TORQUE broadcast) */
+    bool asked;        /* its MODE and PEN were asked in a cycle: that cycle waits for them too */
+    uint64_t idle_cycle; /* stats.cycles when that broadcast came */
+    uint32_t seq;      /* +1 at every change of the verdict or its cause (a new report) */
+} wam_safety_t;
 
 typedef struct {
     can_if_t *can;
@@ -96,6 +142,11 @@ typedef struct {
     int32_t p[PUCK_MAX_MOTORS];    /* last motor positions, counts (by motor) */
     int miss[PUCK_MAX_MOTORS];     /* consecutive missed cycles (by motor) */
     bool got[PUCK_MAX_MOTORS];     /* replied in the current cycle */
+    bool resync[PUCK_MAX_MOTORS];  /* missed the last cycle: needs this cycle's marker (by motor; see above) */
+    bool pend[PUCK_MAX_MOTORS];    /* a position reply this cycle still waiting for the marker (by motor) */
+    bool marked[PUCK_MAX_MOTORS];  /* this cycle's marker reply came (by motor) */
+    int marker_code;               /* property code of this cycle's marker */
+    wam_safety_t safety;
     int retries_left;
     bool cycle_open;
     int64_t t_request_us;
@@ -133,5 +184,13 @@ wam_link_status_t wam_bus_collect_positions(wam_bus_t *wb, real_t *jp);
 wam_bus_err_t wam_bus_send_torques(wam_bus_t *wb, const real_t *jt);
 /** Zero torques and SET MODE = IDLE to 0x404: the pucks brake. */
 wam_bus_err_t wam_bus_safe_hold(wam_bus_t *wb);
+
+/**
+ * The safety module's verdict (wb->safety; wb->safety.seq tells a new one) and, into text (len
+ * bytes, may be NULL), its cause from the module's MODE and PEN: "safety module: E-stop (pendant)",
+ * "safety module: E-stop (velocity fault)", "safety module idled the pucks (torque fault)", ...
+ * ("cause not read yet" until the MODE reply is in).
+ */
+wam_safety_event_t wam_bus_safety(const wam_bus_t *wb, char *text, size_t len);
 
 #endif

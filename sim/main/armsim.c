@@ -16,6 +16,7 @@
  * the robot's side of the bus; sim_stop=1 makes armsim kill itself with SIGKILL at start_s
  * (the simulator dies mid-motion: no summary, no clean-up, exactly as kill -9).
  */
+#include <errno.h>
 #include <math.h>
 #include <signal.h>
 #include <stdio.h>
@@ -24,6 +25,7 @@
 #include <time.h>
 
 #include "bus_config.h"
+#include "debris.h"
 #include "can.h"
 #include "kinematics.h"
 #include "lcm_link.h"
@@ -141,17 +143,87 @@ static void on_step(void *user, sim_node_t *sn)
     }
 }
 
+/*
+ * --dump-objects: the world exactly as a run starts it (the same calls in the same order, so the
+ * settled debris is bit-identical to the run's), written as JSON for the experiment's target
+ * picker (tools/hubo_targets.py): object sizes (from the scene and the seeded generator, in the
+ * world's object order) and poses, and the tool pose, all in the world frame.
+ */
+static int dump_objects(const chain_model_t *m, const sim_config_t *scfg, const sim_scene_t *scene, const double *q0,
+                        const char *path)
+{
+    char err[512] = "";
+    double q[SIM_MAX_JOINTS];
+    memcpy(q, q0, sizeof q);
+    sim_world_t *w = sim_world_create(m, scfg, err, sizeof err);
+    if (w == NULL) {
+        fprintf(stderr, "armsim: %s\n", err);
+        return 3;
+    }
+    if (scfg->pelvis.enabled) {
+        for (int k = 0; k < SIM_PELVIS_DOF; k++) {
+            q[m->n_joints + k] = scfg->pelvis.home[k];
+        }
+    }
+    if (sim_world_set_q(w, q) != 0 || (scene != NULL && sim_world_load_scene(w, scene, err, sizeof err) != 0)) {
+        fprintf(stderr, "armsim: %s\n", err[0] ? err : "start configuration outside the joint limits");
+        sim_world_destroy(w);
+        return 3;
+    }
+    static sim_object_t obj[SIM_MAX_OBJECTS];
+    int n_obj = 0;
+    if (scene != NULL) {
+        for (int k = 0; k < scene->n_objects && n_obj < SIM_MAX_OBJECTS; k++) {
+            obj[n_obj++] = scene->object[k];
+        }
+        if (scene->debris.enabled) {
+            int nd = sim_debris_generate(&scene->debris, obj + n_obj, SIM_MAX_OBJECTS - n_obj);
+            n_obj += nd > 0 ? nd : 0;
+        }
+    }
+    static sim_snapshot_t ss;
+    sim_world_snapshot(w, &ss);
+    FILE *f = fopen(path, "w");
+    if (f == NULL) {
+        fprintf(stderr, "armsim: %s: %s\n", path, strerror(errno));
+        sim_world_destroy(w);
+        return 3;
+    }
+    fprintf(f, "{\n  \"tool_p_m\": [%.9f, %.9f, %.9f],\n  \"tool_R\": [", ss.tool_p_m[0], ss.tool_p_m[1], ss.tool_p_m[2]);
+    for (int i = 0; i < 9; i++) {
+        fprintf(f, "%s%.9f", i ? ", " : "", ss.tool_R[i]);
+    }
+    fprintf(f, "],\n  \"objects\": [\n");
+    int n = ss.n_objects < n_obj ? ss.n_objects : n_obj;
+    for (int k = 0; k < n; k++) {
+        fprintf(f, "    {\"name\": \"%s\", \"shape\": %d, \"static\": %s, \"size_m\": [%.6f, %.6f, %.6f], "
+                   "\"p_m\": [%.9f, %.9f, %.9f], \"R\": [",
+                obj[k].name, (int)obj[k].shape, obj[k].mass_kg == 0 ? "true" : "false", obj[k].size_m[0],
+                obj[k].size_m[1], obj[k].size_m[2], ss.object_p_m[k][0], ss.object_p_m[k][1], ss.object_p_m[k][2]);
+        for (int i = 0; i < 9; i++) {
+            fprintf(f, "%s%.9f", i ? ", " : "", ss.object_R[k][i]);
+        }
+        fprintf(f, "]}%s\n", k + 1 < n ? "," : "");
+    }
+    fprintf(f, "  ]\n}\n");
+    fclose(f);
+    sim_world_destroy(w);
+    return ss.n_objects == n_obj ? 0 : 3;
+}
+
 static void usage(void)
 {
     fprintf(stderr, "usage: armsim --scenario FILE [--can vcan0] [--mode lockstep|realtime] [--lcm-url URL | --no-lcm]\n"
                     "              [--summary FILE.json] [--ready-file FILE] [--idle-exit S] [--sim-config FILE]\n"
-                    "              [--fault KEY=VALUE ...]\n");
+                    "              [--fault KEY=VALUE ...] [--dump-objects FILE.json]\n"
+                    "  --dump-objects: build the world (scene, debris settled), write the objects' sizes and\n"
+                    "                  poses and the tool pose (world frame) to FILE, exit (no CAN, no LCM)\n");
 }
 
 int main(int argc, char **argv)
 {
     const char *scenario = NULL, *ifname = NULL, *mode = NULL, *url = NULL, *summary = NULL, *ready = NULL;
-    const char *simcfg = NULL;
+    const char *simcfg = NULL, *dump = NULL;
     bool no_lcm = false;
     double idle_exit = 3.0;
     const char *faults[16];
@@ -178,6 +250,8 @@ int main(int argc, char **argv)
             summary = v;
         } else if (strcmp(k, "--ready-file") == 0) {
             ready = v;
+        } else if (strcmp(k, "--dump-objects") == 0) {
+            dump = v;
         } else if (strcmp(k, "--sim-config") == 0) {
             simcfg = v;
         } else if (strcmp(k, "--idle-exit") == 0) {
@@ -245,6 +319,14 @@ int main(int argc, char **argv)
         fprintf(stderr, "armsim: %s\n", err);
         return 2;
     }
+    static sim_scene_t scene;
+    if (scn.scene_path[0] && sim_scene_load(scn.scene_path, &scene, err, sizeof err) != 0) {
+        fprintf(stderr, "armsim: %s\n", err);
+        return 2;
+    }
+    if (dump != NULL) {
+        return dump_objects(&model, &scfg, scn.scene_path[0] ? &scene : NULL, q0, dump);
+    }
     if (lockstep) {
         bus.heartbeat_timeout_s = fmax(bus.heartbeat_timeout_s, 5.0);
     }
@@ -283,6 +365,7 @@ int main(int argc, char **argv)
     sn.lockstep = lockstep;
     sn.auto_activate = scn.auto_activate;
     memcpy(sn.q0, q0, sizeof q0);
+    sn.scene = scn.scene_path[0] ? &scene : NULL;
     sn.on_step = on_step;
     sn.on_step_user = &gp;
     sn.fault.start_step = -1;

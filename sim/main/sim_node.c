@@ -142,8 +142,18 @@ int sim_node_init(sim_node_t *sn, can_if_t *c, char *err, size_t errlen)
     if (sn->w == NULL) {
         return -1;
     }
+    if (sn->scfg->pelvis.enabled) {
+        for (int k = 0; k < SIM_PELVIS_DOF; k++) {
+            sn->q0[sn->m->n_joints + k] = sn->scfg->pelvis.home[k];
+        }
+    }
     if (sim_world_set_q(sn->w, sn->q0) != 0) {
         snprintf(err, errlen, "simulator: start configuration outside the joint limits");
+        sim_world_destroy(sn->w);
+        sn->w = NULL;
+        return -1;
+    }
+    if (sn->scene != NULL && sim_world_load_scene(sn->w, sn->scene, err, errlen) != 0) {
         sim_world_destroy(sn->w);
         sn->w = NULL;
         return -1;
@@ -293,6 +303,10 @@ static void step_world(sim_node_t *sn)
         for (int j = 0; j < sn->m->n_joints; j++) {
             sim_world_set_brake(sn->w, j, braking ? r_to_double(sn->m->joint[j].tau_max_nm) : 0.0);
         }
+        /* the pelvis drives brake too (a humanoid in IDLE holds its stance; their effort limit) */
+        for (int j = sn->m->n_joints; j < n; j++) {
+            sim_world_set_brake(sn->w, j, braking ? sn->scfg->pelvis.effort_max[j - sn->m->n_joints] : 0.0);
+        }
         sn->braking = braking;
     }
     if (!braking) {
@@ -440,7 +454,8 @@ int sim_node_run(sim_node_t *sn, int64_t budget_us)
         int k = pucks_on_frame(&sn->pk, &in, sn->t_us, out, SN_MAX_OUT);
         send_all(sn, out, k);
         note_idle(sn);
-        bool torque = in.dlc == 8 && in.data[0] == 0xAA && (in.id == PUCK_GRP_LOWER_WAM || in.id == PUCK_GRP_UPPER_WAM);
+        bool torque = in.dlc == 8 && in.data[0] == 0xAA &&
+                      (in.id == PUCK_GRP_LOWER_WAM || in.id == PUCK_GRP_UPPER_WAM || in.id == PUCK_GRP_PELVIS);
         if (!torque) {
             continue;
         }

@@ -29,6 +29,7 @@
 #include "can.h"
 #include "chain.h"
 #include "pucks.h"
+#include "scene.h"
 #include "sim_config.h"
 #include "world.h"
 
@@ -63,7 +64,8 @@ typedef struct sim_node {
     double period_s;          /* control period the world steps by */
     bool lockstep;
     bool auto_activate;       /* pendant "activate" pressed once zeroed */
-    double q0[SIM_MAX_JOINTS]; /* start configuration (rad) */
+    double q0[SIM_MAX_JOINTS]; /* start configuration of the arm (rad); a pelvis starts at its home */
+    const sim_scene_t *scene;  /* obstacles and debris (sim_world_load_scene), NULL = none */
     /* the commanded line (polyline of goals), for the ground-truth path error */
     int n_segments;
     double seg_a[SIM_NODE_MAX_SEGMENTS][3], seg_b[SIM_NODE_MAX_SEGMENTS][3];

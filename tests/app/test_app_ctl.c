@@ -221,6 +221,115 @@ static void test_joint_limit_fault(void **state)
     assert_non_null(strstr(fx.a.state_reason, "joint 4"));
 }
 
+/* The safety module's reports (wam_bus decodes its 0x540 broadcast): acted on in the next cycle, once. */
+static void test_safety_module_reports(void **state)
+{
+    (void)state;
+    setup_wam4();
+    bring_to_hold();
+    char why[APP_REASON_LEN];
+    app_goal_t g = line_goal(0.5);
+    assert_int_equal(app_ctl_submit_goal(&fx.a, &g, why, sizeof why), 0);
+    step(20);
+    fx.a.faults_n = 0;
+    /* the module idled the pucks mid-line: FAULT safety_idle in that cycle, torque off, the line aborted */
+    app_ctl_set_safety(&fx.a, APP_SAFETY_IDLED, "safety module idled the pucks (torque fault)");
+    app_cycle_out_t out;
+    app_ctl_cycle(&fx.a, fx.q, true, &out);
+    assert_int_equal(fx.a.sup.state, SUP_FAULT);
+    assert_int_equal(fx.a.sup.fault_code, APP_FAULT_SAFETY_IDLE);
+    assert_false(out.torque_enabled);
+    assert_true(out.pucks_idle);
+    assert_int_equal(fx.a.met.goals_aborted, 1);
+    assert_int_equal(fx.a.faults_n, 1);
+    assert_int_equal(fx.a.faults[0].severity, 2);
+    assert_string_equal(fx.a.faults[0].text, "safety module idled the pucks (torque fault)");
+    assert_string_equal(app_fault_name(APP_FAULT_SAFETY_IDLE), "safety_idle");
+    /* its MODE then reads E-stop: escalated to ESTOP (severity 3) */
+    app_ctl_set_safety(&fx.a, APP_SAFETY_ESTOP, "safety module: E-stop (pendant)");
+    step(1);
+    assert_int_equal(fx.a.sup.state, SUP_ESTOP);
+    assert_int_equal(fx.a.faults_n, 2);
+    assert_int_equal(fx.a.faults[1].code, APP_FAULT_SAFETY_ESTOP);
+    assert_int_equal(fx.a.faults[1].severity, 3);
+    /* a report is acted on once: after the operator's reset the controller stays IDLE */
+    assert_int_equal(app_ctl_command(&fx.a, APP_CMD_RESET, "test"), 0);
+    step(3);
+    assert_int_equal(fx.a.sup.state, SUP_IDLE);
+    /* torque off: an IDLED report (Shift-idle) changes nothing; an E-stop one does */
+    app_ctl_set_safety(&fx.a, APP_SAFETY_IDLED, "safety module idled the pucks (Shift-idle)");
+    step(1);
+    assert_int_equal(fx.a.sup.state, SUP_IDLE);
+    app_ctl_set_safety(&fx.a, APP_SAFETY_ESTOP, "safety module: E-stop (pendant)");
+    step(1);
+    assert_int_equal(fx.a.sup.state, SUP_ESTOP);
+    assert_non_null(strstr(fx.a.state_reason, "E-stop (pendant)"));
+}
+
+/* The tool point turned about the base axis to 0.25 rad past joint 1's upper limit (same radius and height). */
+static app_goal_t yaw_past_limit_goal(int policy)
+{
+    app_goal_t g;
+    memset(&g, 0, sizeof g);
+    g.goal_id = 9;
+    double r = hypot(fx.a.tool_p[0], fx.a.tool_p[1]), az = r_to_double(fx.m.joint[0].q_max_rad) + 0.25;
+    g.target_m[0] = r * cos(az);
+    g.target_m[1] = r * sin(az);
+    g.target_m[2] = fx.a.tool_p[2];
+    g.speed_m_s = 0.5;
+    g.loop = APP_LOOP_CLOSED;
+    g.policy = policy;
+    g.fixed_joint = 3;
+    g.sine_period_s = 1.0; /* amplitude 0: the explicit strategy holds joint 3 too, but is not predicted */
+    return g;
+}
+
+/* A line that drives joint 1 into its limit with joint 3 held: refused up front (policy fixed, the joint
+ * path is the IK with joint 3 held); under a policy the check cannot predict, the path scaling stops the
+ * arm at the limit margin (safe, but the goal never ends: its supervisor's timeout must end it). */
+static void test_goal_into_joint_limit(void **state)
+{
+    (void)state;
+    setup_wam4();
+    bring_to_hold();
+    char why[APP_REASON_LEN];
+    real_t q_before[CHAIN_MAX_JOINTS];
+    memcpy(q_before, fx.q, sizeof q_before);
+    app_goal_t g = yaw_past_limit_goal(APP_POLICY_FIXED);
+    assert_int_equal(app_ctl_submit_goal(&fx.a, &g, why, sizeof why), -1);
+    assert_non_null(strstr(why, "goal 9 refused: joint 1 would run into its upper limit 2.600 rad"));
+    step(50);
+    assert_int_equal(fx.a.sup.state, SUP_HOLD);
+    for (int i = 0; i < fx.m.n_joints; i++) {
+        assert_near(r_to_double(fx.q[i]), r_to_double(q_before[i]), 1e-9);
+    }
+    /* the target itself is reachable (the reach check passed): the same line to a point 0.5 rad short of
+     * the limit is accepted */
+    g = yaw_past_limit_goal(APP_POLICY_FIXED);
+    double r = hypot(g.target_m[0], g.target_m[1]), az = r_to_double(fx.m.joint[0].q_max_rad) - 0.5;
+    g.target_m[0] = r * cos(az);
+    g.target_m[1] = r * sin(az);
+    assert_int_equal(app_ctl_submit_goal(&fx.a, &g, why, sizeof why), 0);
+    for (int k = 0; k < 5000 && fx.a.sup.state == SUP_ACTIVE; k++) {
+        step(1);
+    }
+    assert_int_equal(fx.a.sup.state, SUP_HOLD);
+    assert_int_equal(fx.a.met.goals_done, 1);
+    /* sine with amplitude 0: the same joint path, not predicted: accepted; the arm stops at the margin */
+    g = yaw_past_limit_goal(APP_POLICY_SINE);
+    assert_int_equal(app_ctl_submit_goal(&fx.a, &g, why, sizeof why), 0);
+    step(1500);
+    assert_int_equal(fx.a.sup.state, SUP_ACTIVE);
+    double margin = r_to_double(fx.a.gp.limit_position_margin_rad);
+    assert_near(r_to_double(fx.q[0]), r_to_double(fx.m.joint[0].q_max_rad) - margin, 1e-3);
+    assert_true(r_to_double(fx.a.tm.path_scale) < 1e-6);
+    assert_int_equal(fx.a.tm.scale_joint, 1);
+    assert_true(fx.a.met.min_joint_limit_margin_rad >= margin - 1e-3); /* never inside the margin */
+    print_message("unpredicted policy: stopped at q1 = %.4f rad (limit %.3f, margin %.3f), path scale %.1e\n",
+                  r_to_double(fx.q[0]), r_to_double(fx.m.joint[0].q_max_rad), margin,
+                  r_to_double(fx.a.tm.path_scale));
+}
+
 /* Holding: the servo outputs the gravity torques when the arm is at its set-point at rest. */
 static void test_hold_is_gravity_compensation(void **state)
 {
@@ -253,6 +362,8 @@ int main(void)
         cmocka_unit_test(test_estop_stops_motion),
         cmocka_unit_test(test_link_fault),
         cmocka_unit_test(test_joint_limit_fault),
+        cmocka_unit_test(test_safety_module_reports),
+        cmocka_unit_test(test_goal_into_joint_limit),
         cmocka_unit_test(test_hold_is_gravity_compensation),
         cmocka_unit_test(test_segment_distance),
     };

@@ -176,6 +176,52 @@ static void test_shipped_scenarios_load(void **state)
     }
 }
 
+/* The humanoid's whole-body reaches ([body], [reachN]), as tools/hil writes them (without [experiment]). */
+static const char *const body_text =
+    "[scenario]\nname = h\nrobot = config/robots/hubo_arm.ini\n"
+    "[start]\nq_rad = 0.6, -0.25, 0, -2.0, 0, 0.9, 0\n"
+    "[body]\nbody = config/robots/hubo_body.ini\nconstraint = config/robots/hubo_constraint.ini\n"
+    "controller = config/controllers/hubo_whole_body.ini\npelvis = fixed\n"
+    "[reach1]\ntarget_m = 0.5, -0.3, 0.6\ntarget_quat_wxyz = 0, 1, 0, 0\nbox = 3\n"
+    "[reach2]\ntarget_m = 0.4, -0.2, 0.7\ntarget_quat_wxyz = 0.6, 0.8, 0, 0\n";
+
+static void test_body_reaches(void **state)
+{
+    (void)state;
+    scenario_t s;
+    char err[512], buf[2048];
+    if (scenario_config_parse_string(body_text, "h.ini", &s, err, sizeof err) != 0) {
+        fail_msg("%s", err);
+    }
+    assert_true(s.has_body);
+    assert_false(s.pelvis_optimise);
+    assert_string_equal(s.body_controller_path, "config/controllers/hubo_whole_body.ini");
+    assert_int_equal(s.n_reaches, 2);
+    assert_near(s.reach[0].target_m[2], 0.6, 0);
+    assert_near(s.reach[1].target_quat_wxyz[1], 0.8, 0);
+    assert_int_equal(s.reach[0].box, 3);
+    assert_int_equal(s.reach[1].box, -1);
+    snprintf(buf, sizeof buf, "%s[reach3]\ntarget_m = 1, 2, 3\ntarget_quat_wxyz = 1, 1, 0, 0\n", body_text);
+    expect_error(buf, "[reach3] target_quat_wxyz: not a unit quaternion");
+    snprintf(buf, sizeof buf, "%s[reach4]\ntarget_m = 1, 2, 3\ntarget_quat_wxyz = 1, 0, 0, 0\n", body_text);
+    expect_error(buf, "[reach3] target_m: missing (reaches must be numbered");
+    snprintf(buf, sizeof buf, "%s[body]\npelvis = sometimes\n", body_text);
+    expect_error(buf, "[body] pelvis: given twice");
+    snprintf(buf, sizeof buf, "%s", body_text);
+    char *p = strstr(buf, "pelvis = fixed");
+    memcpy(p, "pelvis = waved", 14);
+    expect_error(buf, "[body] pelvis: 'waved' is not optimise or fixed");
+    snprintf(buf, sizeof buf, "%s", body_text);
+    p = strstr(buf, "constraint = ");
+    memcpy(p, "constrain_ = ", 13);
+    expect_error(buf, "[body] constrain_: unknown key");
+    expect_error("[scenario]\nname = h\nrobot = config/robots/hubo_arm.ini\n[start]\nq_rad = 0,0,0,-1,0,1,0\n"
+                 "[reach1]\ntarget_m = 0.5, -0.3, 0.6\ntarget_quat_wxyz = 1, 0, 0, 0\n",
+                 "[reach1] target_m: reaches need a [body] section");
+    snprintf(buf, sizeof buf, "%s[goal1]\nkind = line\ntarget_m = 0, 0, 0\nspeed_m_s = 0.1\n", body_text);
+    expect_error(buf, "[goal1] kind: a [body] scenario runs [reachN] sections, not lines");
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -185,6 +231,7 @@ int main(void)
         cmocka_unit_test(test_start_configuration_reaches_line_start),
         cmocka_unit_test(test_unreachable_start_refused),
         cmocka_unit_test(test_shipped_scenarios_load),
+        cmocka_unit_test(test_body_reaches),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

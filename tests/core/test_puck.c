@@ -435,7 +435,7 @@ static void test_transmission_inverse(void **state)
     real_t sing[4] = {R(1.0), R(2.0), R(2.0), R(4.0)};
     int32_t c2[2] = {4096, 4096};
     assert_int_equal(puck_transmission_init(&t, 2, sing, c2, c2), PUCK_E_SINGULAR);
-    assert_int_equal(puck_transmission_init(&t, 8, sing, c2, c2), PUCK_E_ARG);
+    assert_int_equal(puck_transmission_init(&t, PUCK_MAX_MOTORS + 1, sing, c2, c2), PUCK_E_ARG);
 }
 
 static void test_counts_and_positions(void **state)

@@ -38,7 +38,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         const bus_puck_cfg_t *p = &b.puck[i];
         CHECK(p->node_id >= 1 && p->node_id <= PUCK_MAX_NODE && p->node_id != b.safety_node_id);
         CHECK(p->motor >= 1 && p->motor <= b.n_pucks);
-        CHECK(p->torque_group == PUCK_GRP_LOWER_WAM || p->torque_group == PUCK_GRP_UPPER_WAM);
+        CHECK(p->torque_group == PUCK_GRP_LOWER_WAM || p->torque_group == PUCK_GRP_UPPER_WAM ||
+              p->torque_group == PUCK_GRP_PELVIS);
         CHECK(p->pidx >= 1 && p->pidx <= 4);
         CHECK(bus_config_puck_index(&b, p->node_id) == i);
         for (int j = 0; j < i; j++) {

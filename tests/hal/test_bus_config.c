@@ -110,11 +110,82 @@ static void test_errors(void **state)
     expect_error("interface = vcan0\n", "interface = vcan0\ninterface = can0\n", "[bus] interface: given twice");
 }
 
+/* The humanoid's bus: 11 motors (the arm's 7 and the pelvis's 4, [bus] n_motors), packed torques on 0x40D. */
+static void test_hubo_bus(void **state)
+{
+    (void)state;
+    bus_config_t b;
+    char err[256];
+    if (bus_config_load("config/robots/hubo_arm.ini", &b, err, sizeof err) != 0) {
+        fail_msg("%s", err);
+    }
+    assert_int_equal(b.n_pucks, 11);
+    assert_int_equal(b.n_motors, 11);
+    assert_near(b.period_s, 0.005, 0);
+    for (int i = 0; i < 11; i++) {
+        assert_int_equal(b.puck[i].motor, i + 1);
+        assert_int_equal(b.puck[i].torque_group, i < 4 ? 0x401u : (i < 7 ? 0x402u : PUCK_GRP_PELVIS));
+        assert_near(b.j2mp[i][i], 100.0, 0);
+        assert_near(r_to_double(b.tx.m2jp[i][i]), 0.01, 1e-9);
+    }
+    assert_int_equal(b.puck[10].node_id, 9); /* waist yaw, docs/can.md */
+    assert_int_equal(b.ipnm[9], 400);
+    /* a packed-torque frame for the pelvis group encodes (0x40D); another group is refused */
+    can_frame_t f;
+    const int32_t v[4] = {100, -200, 300, -400};
+    assert_int_equal(puck_encode_torques(&f, PUCK_GRP_PELVIS, v), PUCK_OK);
+    assert_int_equal(f.id, PUCK_GRP_PELVIS);
+    uint32_t g;
+    int32_t back[4];
+    assert_int_equal(puck_decode_torques(&f, &g, back), PUCK_OK);
+    assert_int_equal(g, PUCK_GRP_PELVIS);
+    assert_int_equal(back[3], -400);
+    assert_int_equal(puck_encode_torques(&f, 0x40Cu, v), PUCK_E_ARG);
+}
+
+static void expect_hubo_error(const char *from, const char *to, const char *needle)
+{
+    FILE *in = fopen("config/robots/hubo_arm.ini", "r");
+    assert_non_null(in);
+    static char text[40000];
+    size_t n = fread(text, 1, sizeof text - 1, in);
+    fclose(in);
+    text[n] = '\0';
+    char *p = strstr(text, from);
+    assert_non_null(p);
+    static char out[40000];
+    snprintf(out, sizeof out, "%.*s%s%s", (int)(p - text), text, to, p + strlen(from));
+    char path[] = "/tmp/test_bus_hubo_XXXXXX";
+    int fd = mkstemp(path);
+    assert_true(fd >= 0);
+    FILE *f = fdopen(fd, "w");
+    fputs(out, f);
+    fclose(f);
+    bus_config_t b;
+    char err[256];
+    int rc = bus_config_load(path, &b, err, sizeof err);
+    unlink(path);
+    assert_int_equal(rc, -1);
+    if (strstr(err, needle) == NULL) {
+        fail_msg("error '%s' lacks '%s'", err, needle);
+    }
+}
+
+static void test_hubo_bus_errors(void **state)
+{
+    (void)state;
+    expect_hubo_error("n_motors = 11 ", "n_motors = 12 ", "[bus] n_motors: '12' is not an integer in [robot] n_joints..11");
+    expect_hubo_error("n_motors = 11 ", "n_motors = 5 ", "[bus] n_motors");
+    expect_hubo_error("torque_group = 13  ", "torque_group = 12  ", "torque_group: 12 is not a packed-torque group");
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_wam7_and_wam4),
         cmocka_unit_test(test_errors),
+        cmocka_unit_test(test_hubo_bus),
+        cmocka_unit_test(test_hubo_bus_errors),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -307,6 +307,120 @@ static void test_late_replies(void **state)
     rig_free(r);
 }
 
+/* A reply late by more than a period lands in the next cycle's window: the marker GETs unmask it. */
+static void test_reply_late_past_next_request(void **state)
+{
+    (void)state;
+    rig_t *r = rig_new("wam7", 16);
+    rig_bring_up(r);
+    int c[3];
+    run(r, 20, c);
+    assert_int_equal(c[WAM_LINK_OK], 20);
+    assert_int_equal(r->wb.stats.resync_markers, 0); /* no extra frame while every puck answers in time */
+    /* one lost cycle of puck 3 (silenced, retry included): the next cycle's marker confirms its reply */
+    real_t jt[7] = {R(0), R(0), R(0), R(0), R(0), R(0), R(0)}, jp[7];
+    can_loopback_silence(&r->bus, 3, true);
+    assert_int_equal(rig_cycle(r, jt, jp), WAM_LINK_DEGRADED);
+    can_loopback_silence(&r->bus, 3, false);
+    assert_int_equal(rig_cycle(r, jt, jp), WAM_LINK_OK);
+    uint64_t markers = r->wb.stats.resync_markers; /* 1, or 2 when the retry point came before its reply */
+    assert_true(markers >= 1 && markers <= 2);
+    assert_int_equal(r->wb.miss[2], 0);
+    run(r, 5, c);
+    assert_int_equal(c[WAM_LINK_OK], 5);
+    assert_int_equal(r->wb.stats.resync_markers, markers);
+    /* puck 6 late by 2.5 ms > the 2 ms period: its reply to GET P k comes ~1 ms into cycle k+1, before
+     * that cycle's 1.5 ms deadline, where it used to pass for fresh (one cycle stale). Now cycle k+1
+     * wants the marker reply after it, which is 2.5 ms late too: every cycle misses, FAULT at the
+     * miss_cycles_fault-th, as a silent puck. */
+    can_loopback_set_delay(&r->bus, 6, 2500);
+    int n = r->cfg.miss_cycles_fault;
+    for (int k = 1; k < n; k++) {
+        assert_int_equal(rig_cycle(r, jt, jp), WAM_LINK_DEGRADED);
+    }
+    assert_int_equal(rig_cycle(r, jt, jp), WAM_LINK_FAULT);
+    assert_int_equal(r->wb.fault_node, 6);
+    assert_int_equal(r->wb.stats.max_consecutive_miss, n);
+    /* from the second cycle on each window held a position reply of puck 6, unconfirmed */
+    assert_true(r->wb.stats.unconfirmed_replies >= (uint64_t)(n - 1));
+    assert_true(r->wb.stats.resync_markers >= (uint64_t)(n - 1));
+    print_message("reply 2.5 ms late: FAULT after %d cycles, %llu unconfirmed replies, %llu markers\n", n,
+                  (unsigned long long)r->wb.stats.unconfirmed_replies,
+                  (unsigned long long)r->wb.stats.resync_markers);
+    rig_free(r);
+    /* the whole link late by a period (every node): one puck in turn stands for all, FAULT as well */
+    r = rig_new("wam7", 17);
+    rig_bring_up(r);
+    can_loopback_set_delay(&r->bus, -1, 2500);
+    int k = 0;
+    for (; k < 20 && rig_cycle(r, jt, jp) != WAM_LINK_FAULT; k++) {
+    }
+    assert_int_equal(k + 1, n); /* the first cycle misses all, then the standing-in puck misses on */
+    rig_free(r);
+}
+
+/* Cycles until the safety module's verdict is not `from` (at most max); returns the count. */
+static int cycles_until_safety_changes(rig_t *r, wam_safety_event_t from, int max)
+{
+    real_t jt[7] = {R(0), R(0), R(0), R(0), R(0), R(0), R(0)}, jp[7];
+    int k = 0;
+    while (k < max && wam_bus_safety(&r->wb, NULL, 0) == from) {
+        (void)rig_cycle(r, jt, jp);
+        k++;
+    }
+    return k;
+}
+
+/* The safety module's 0x540 broadcasts are decoded, and its MODE and PEN read without waiting. */
+static void test_safety_broadcasts(void **state)
+{
+    (void)state;
+    rig_t *r = rig_new("wam7", 18);
+    rig_bring_up(r);
+    char text[200];
+    assert_int_equal(wam_bus_safety(&r->wb, text, sizeof text), WAM_SAFETY_OK);
+    assert_string_equal(text, "safety module active");
+    assert_int_equal(r->wb.safety.puck_mode, PUCK_MODE_TORQUE); /* the activate broadcast */
+    assert_int_equal(r->wb.stats.safety_broadcasts, 1);
+    uint32_t seq0 = r->wb.safety.seq;
+    /* TL2 trip: the module idles the pucks; the next cycle has the broadcast and the cause */
+    real_t jp[7], trip[7] = {R(0), R(0), R(0), R(0), R(0), R(0), R(6.0)};
+    (void)rig_cycle(r, trip, jp);
+    assert_int_equal(r->pk.sm.mode, SAFETY_MODE_IDLE);
+    uint64_t ign0 = r->wb.stats.ignored_frames;
+    assert_int_equal(cycles_until_safety_changes(r, WAM_SAFETY_OK, 5), 1);
+    assert_int_equal(wam_bus_safety(&r->wb, text, sizeof text), WAM_SAFETY_IDLED);
+    assert_string_equal(text, "safety module idled the pucks (torque fault)");
+    assert_int_equal(r->wb.safety.mode, SAFETY_MODE_IDLE);
+    assert_int_equal(r->wb.safety.pen & 0x38, 4 << 3); /* the TORQUE field: fault */
+    assert_true(r->wb.safety.seq > seq0);
+    assert_int_equal(r->wb.stats.ignored_frames, ign0); /* nothing of the module's is ignored any more */
+    assert_int_equal(r->wb.status, WAM_LINK_OK);         /* the link itself is fine */
+    /* an E-stop after it (the pendant): a new report, with the module's MODE */
+    uint32_t seq1 = r->wb.safety.seq;
+    safety_module_estop(&r->pk.sm);
+    assert_int_equal(cycles_until_safety_changes(r, WAM_SAFETY_IDLED, 5), 1);
+    assert_int_equal(wam_bus_safety(&r->wb, text, sizeof text), WAM_SAFETY_ESTOP);
+    assert_string_equal(text, "safety module: E-stop (torque fault)"); /* the latched torque fault is still shown */
+    assert_true(r->wb.safety.seq > seq1);
+    /* Shift-idle clears it (IDLE again, no fault), Shift-activate makes it OK */
+    safety_module_idle(&r->pk.sm, r->bus.now_us);
+    assert_int_equal(cycles_until_safety_changes(r, WAM_SAFETY_ESTOP, 5), 1);
+    assert_int_equal(wam_bus_safety(&r->wb, text, sizeof text), WAM_SAFETY_IDLED);
+    assert_string_equal(text, "safety module idled the pucks (Shift-idle)");
+    assert_true(safety_module_activate(&r->pk.sm, r->bus.now_us));
+    assert_int_equal(cycles_until_safety_changes(r, WAM_SAFETY_IDLED, 5), 1);
+    assert_int_equal(r->wb.safety.puck_mode, PUCK_MODE_TORQUE);
+    /* a pendant E-stop while ACTIVE and fault-free */
+    safety_module_estop(&r->pk.sm);
+    assert_int_equal(cycles_until_safety_changes(r, WAM_SAFETY_OK, 5), 1);
+    assert_int_equal(wam_bus_safety(&r->wb, text, sizeof text), WAM_SAFETY_ESTOP);
+    assert_string_equal(text, "safety module: E-stop (pendant)");
+    /* every MODE change was broadcast: activate, torque fault, E-stop, Shift-idle, activate, E-stop */
+    assert_int_equal(r->wb.stats.safety_broadcasts, 6);
+    rig_free(r);
+}
+
 static void test_safety_through_the_link(void **state)
 {
     (void)state;
@@ -356,6 +470,8 @@ int main(void)
         cmocka_unit_test(test_all_frames_lost),
         cmocka_unit_test(test_puck_stops_answering),
         cmocka_unit_test(test_late_replies),
+        cmocka_unit_test(test_reply_late_past_next_request),
+        cmocka_unit_test(test_safety_broadcasts),
         cmocka_unit_test(test_safety_through_the_link),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

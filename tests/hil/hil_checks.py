@@ -65,7 +65,8 @@ def line_ok(tag, r, rms=0.5, mx=2.0):
 
 def vm():
     out = os.path.join(BUILD, "hil-test", "vm")
-    specs = ["config/scenarios/lau_wai_line.ini:fast_closed+short", "config/scenarios/lau_wai_line.ini:slow_closed+tiny"]
+    specs = ["config/scenarios/lau_wai_line.ini:fast_closed+short", "config/scenarios/lau_wai_line.ini:slow_closed+tiny",
+             "config/scenarios/hubo_debris.ini:tiny"]
     hil(out, specs, ["--set", "telemetry.joint_state_decimation=5", "--set", "telemetry.ground_truth_decimation=25"])
     fast = rep(out, "lau_wai_line-fast_closed-short")
     slow = rep(out, "lau_wai_line-slow_closed-tiny")
@@ -84,6 +85,25 @@ def vm():
     keys = ["path_rms_mm", "path_max_mm", "cycles", "max_joint_velocity_ratio", "ground_truth_path_max_mm"]
     check("vcan and in-process lockstep runs identical", all(same[k] == fast[k] for k in keys),
           ", ".join("%s %s/%s" % (k, fast[k], same[k]) for k in keys))
+    # the humanoid over vcan: armsim with the arm's and the pelvis's 11 pucks, armctl's whole-body layer
+    with open(os.path.join(out, "hubo_debris-tiny", "report.json")) as fh:
+        hb = json.load(fh)
+    pel, base = hb["reaches"]["pelvis"][0], hb["reaches"]["baseline"][0]
+    check("hubo_debris over %s: the target beyond the shell is refused for the arm alone, reached after the "
+          "pelvis moved" % hb["can_transport"],
+          hb["can_transport"] in ("vm-vcan", "native-vcan") and base["outcome"] == "failed" and
+          pel["outcome"] == "ok" and pel["pelvis_moved"] and pel["r_final_m"] <= 0.6875 + 1e-3 and not hb["faults"],
+          "baseline: %s; pelvis: %s, r %.4f -> %.4f m, error %.2f mm" %
+          (base["reason"][:60], pel["outcome"], pel["r_target_m"], pel["r_final_m"], pel["pos_err_m"] * 1e3))
+    out3 = os.path.join(BUILD, "hil-test", "vm-inproc-hubo")
+    hil(out3, ["config/scenarios/hubo_debris.ini:tiny"], ["--transport", "inproc", "--no-plots",
+        "--set", "telemetry.joint_state_decimation=5", "--set", "telemetry.ground_truth_decimation=25"])
+    with open(os.path.join(out3, "report.json")) as fh:
+        hi = json.load(fh)
+    keys = ["pos_err_m", "rot_err_rad", "min_manipulability", "cycles", "u_set"]
+    p2 = hi["reaches"]["pelvis"][0]
+    check("hubo_debris vcan and in-process runs identical", all(p2[k] == pel[k] for k in keys),
+          ", ".join("%s %s/%s" % (k, pel[k], p2[k]) for k in keys))
 
 
 def inproc():
@@ -131,6 +151,41 @@ def inproc():
            fx["max_unscaled_velocity_ratio"] or 0))
 
 
+def hubo():
+    """The humanoid's debris experiment over the in-process CAN bus, short (2 piles x 4 targets, each
+    pile with the pelvis fixed and with the pelvis optimisation; issue 9's goal on the short set)."""
+    out = os.path.join(BUILD, "hil-test", "hubo")
+    hil(out, ["config/scenarios/hubo_debris.ini"], ["--short", "--transport", "inproc", "--no-plots"])
+    with open(os.path.join(out, "report.json")) as fh:
+        r = json.load(fh)
+    o, b = r["outcomes"]["pelvis"], r["outcomes"]["baseline"]
+    check("hubo_debris ran every target twice", r["targets"] == 8 and sum(b.values()) == 8,
+          "%d targets, %d baseline" % (r["targets"], sum(b.values())))
+    check("hubo_debris success_rate >= 0.95 with the pelvis optimisation", r["success_rate"] >= 0.95,
+          "%.2f (%d ok, %d singular, %d failed)" % (r["success_rate"], o["ok"], o["singular"], o["failed"]))
+    check("hubo_debris a clear margin over the arm alone", r["success_rate"] - r["baseline_success_rate"] >= 0.2,
+          "%.2f vs baseline %.2f" % (r["success_rate"], r["baseline_success_rate"]))
+    pel = r["reaches"]["pelvis"]
+    moved = [x for x in pel if x["pelvis_moved"]]
+    base_by_key = {(x["pile"], x["box"], round(x["r_target_m"], 4)): x for x in r["reaches"]["baseline"]}
+    rescued = [x for x in moved if x["outcome"] == "ok" and x["r_target_m"] > 0.6875 and
+               base_by_key.get((x["pile"], x["box"], round(x["r_target_m"], 4)), {}).get("outcome") == "failed"]
+    check("hubo_debris a target outside the shell fails for the arm alone and is reached after the pelvis moved",
+          len(rescued) >= 1 and all(x["r_final_m"] <= 0.6875 + 1e-3 for x in moved),
+          "%d rescued; moved %d, shoulder-wrist distance after the move %s m" %
+          (len(rescued), len(moved), ", ".join("%.4f" % x["r_final_m"] for x in moved)))
+    check("hubo_debris pelvis runs fault-free, within limits",
+          not r["faults"] and r["max_joint_velocity_ratio"] <= 1.0 and r["min_joint_limit_margin_rad"] > 0 and
+          r["overruns"] == 0 and r["status"] == "completed",
+          "faults %d, velocity %.2f of the limit, margin %.3f rad, pelvis tracking max %.1f mm" %
+          (len(r["faults"]), r["max_joint_velocity_ratio"], r["min_joint_limit_margin_rad"],
+           r["pelvis_track_max_m"] * 1e3))
+    check("hubo_debris reports the common keys", all(k in r for k in (
+        "path_rms_mm", "path_max_mm", "duration_s", "cycles", "overruns", "jitter_p99_us", "max_joint_velocity_ratio",
+        "min_joint_limit_margin_rad", "min_manipulability", "singularity_events", "strategy_share", "can_bus_load",
+        "can_transport", "faults", "success_rate", "baseline_success_rate")), "can_transport %s" % r["can_transport"])
+
+
 def rt():
     """RT_STRICT=1 (make rt-timing): overruns must be 0 and the run fault-free. The short make test
     version tolerates 1 % overruns: this machine is shared with parallel builds, and the numbers are
@@ -162,5 +217,5 @@ def rt():
 
 if __name__ == "__main__":
     what = sys.argv[1] if len(sys.argv) > 1 else ""
-    {"vm": vm, "inproc": inproc, "rt": rt}.get(what, lambda: sys.exit(__doc__))()
+    {"vm": vm, "inproc": inproc, "rt": rt, "hubo": hubo}.get(what, lambda: sys.exit(__doc__))()
     sys.exit(1 if FAILS else 0)

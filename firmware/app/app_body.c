@@ -1,0 +1,721 @@
+#include "app_body.h"
+
+#include <ini.h>
+#include <math.h>
+#include <string.h>
+#include <time.h>
+
+#include "cfg_parse.h"
+#include "kinematics.h"
+#include "scalar_conv.h"
+#include "singularity.h"
+
+/* ---- the controller file ------------------------------------------------------------------------ */
+
+typedef struct {
+    const char *section, *key;
+    double *dst;
+    int n;
+    double lo, hi;
+} body_key_t;
+
+typedef struct {
+    cfg_error_t *err;
+    const body_key_t *keys;
+    int n_keys;
+    unsigned long seen;
+} body_loader_t;
+
+static int body_handler(void *user, const char *section, const char *key, const char *value)
+{
+    body_loader_t *L = user;
+    if (L->err->failed) {
+        return 1;
+    }
+    for (int k = 0; k < L->n_keys; k++) {
+        const body_key_t *d = &L->keys[k];
+        if (strcmp(section, d->section) != 0 || strcmp(key, d->key) != 0) {
+            continue;
+        }
+        if (L->seen & (1ul << k)) {
+            cfg_error(L->err, section, key, "given twice");
+            return 0;
+        }
+        L->seen |= 1ul << k;
+        if (cfg_parse_vector(value, d->dst, d->n) != 0) {
+            cfg_error(L->err, section, key, "'%s' is not %d number%s", value, d->n, d->n > 1 ? "s" : "");
+            return 0;
+        }
+        for (int i = 0; i < d->n; i++) {
+            if (!(d->dst[i] >= d->lo && d->dst[i] <= d->hi)) {
+                cfg_error(L->err, section, key, "entry %d (%g) outside [%g, %g]", i + 1, d->dst[i], d->lo, d->hi);
+                return 0;
+            }
+        }
+        return 1;
+    }
+    cfg_error(L->err, section, key, "unknown %s", strcmp(section, "pelvis_servo") == 0 ||
+                                                        strcmp(section, "pelvis_motion") == 0 ||
+                                                        strcmp(section, "reach") == 0 ||
+                                                        strcmp(section, "self_collision") == 0
+                                                    ? "key"
+                                                    : "section");
+    return 0;
+}
+
+int app_body_params_load(const char *path, app_body_params_t *p, char *err, size_t errlen)
+{
+    memset(p, 0, sizeof *p);
+    const body_key_t keys[] = {
+        {"pelvis_servo", "kp", p->kp, WB_N_VARS, 0, 1e7},
+        {"pelvis_servo", "ki", p->ki, WB_N_VARS, 0, 1e7},
+        {"pelvis_servo", "kd", p->kd, WB_N_VARS, 0, 1e6},
+        {"pelvis_servo", "i_max", p->i_max, WB_N_VARS, 0, 1e4},
+        {"pelvis_servo", "feedforward", p->feedforward, WB_N_VARS, -1e4, 1e4},
+        {"pelvis_servo", "velocity_filter_omega_rad_s", &p->velocity_filter_omega_rad_s, 1, 1, 1e4},
+        {"pelvis_motion", "v_max", p->v_max, WB_N_VARS, 1e-4, 10},
+        {"pelvis_motion", "move_min_s", &p->move_min_s, 1, 0, 60},
+        {"pelvis_motion", "settle_tol", p->settle_tol, WB_N_VARS, 1e-6, 1},
+        {"pelvis_motion", "settle_timeout_s", &p->settle_timeout_s, 1, 0, 60},
+        {"pelvis_motion", "margin_m", &p->margin_m, 1, 0, 0.2},
+        {"reach", "speed_m_s", &p->speed_m_s, 1, 1e-3, 2},
+        {"reach", "approach_m", &p->approach_m, 1, 0, 0.5},
+        {"reach", "approach_speed_m_s", &p->approach_speed_m_s, 1, 1e-3, 2},
+        {"reach", "tol_pos_m", &p->tol_pos_m, 1, 1e-5, 0.5},
+        {"reach", "tol_rot_rad", &p->tol_rot_rad, 1, 1e-5, 1},
+        {"reach", "sing_upper_frac", &p->sing_upper_frac, 1, 0, 1},
+        {"reach", "timeout_s", &p->timeout_s, 1, 0.1, 600},
+        {"reach", "stall_s", &p->stall_s, 1, 0.01, 600},
+        {"reach", "settle_s", &p->settle_s, 1, 0, 60},
+        {"self_collision", "torso_center_m", p->torso_center_m, 3, -5, 5},
+        {"self_collision", "torso_half_m", p->torso_half_m, 3, 0, 5},
+        {"self_collision", "link_radius_m", p->link_radius_m, CHAIN_MAX_JOINTS, 0, 1},
+    };
+    cfg_error_t e;
+    cfg_error_init(&e, path, err, errlen);
+    body_loader_t L = {&e, keys, (int)(sizeof keys / sizeof keys[0]), 0};
+    int ret = ini_parse(path, body_handler, &L);
+    if (cfg_error_finish(&e, ret) != 0) {
+        return -1;
+    }
+    for (int k = 0; k < L.n_keys; k++) {
+        if (!(L.seen & (1ul << k))) {
+            cfg_error(&e, keys[k].section, keys[k].key, "missing");
+            return cfg_error_finish(&e, 0);
+        }
+    }
+    return 0;
+}
+
+const char *app_reach_outcome_name(app_reach_outcome_t o)
+{
+    switch (o) {
+    case BODY_REACH_OK:
+        return "ok";
+    case BODY_REACH_SINGULAR:
+        return "singular";
+    default:
+        return "failed";
+    }
+}
+
+/* ---- helpers ------------------------------------------------------------------------------------ */
+
+static wb_pelvis_t to_wb(const double u[WB_N_VARS])
+{
+    wb_pelvis_t w;
+    for (int i = 0; i < WB_N_VARS; i++) {
+        w.u[i] = r_from_double(u[i]);
+    }
+    return w;
+}
+
+static frame_t frame_from_wxyz(const double p[3], const double q[4])
+{
+    double w = q[0], x = q[1], y = q[2], z = q[3];
+    const double R[3][3] = {{1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)},
+                            {2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)},
+                            {2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)}};
+    frame_t f = frame_identity();
+    for (int r = 0; r < 3; r++) {
+        f.p.x[r] = r_from_double(p[r]);
+        for (int c = 0; c < 3; c++) {
+            f.R.m[r][c] = r_from_double(R[r][c]);
+        }
+    }
+    return f;
+}
+
+/* Shepperd's method: the largest of the four squared components first, so no near-zero division. */
+static void quat_from_frame(const frame_t *f, double q[4])
+{
+    double m[3][3];
+    for (int r = 0; r < 3; r++) {
+        for (int c = 0; c < 3; c++) {
+            m[r][c] = r_to_double(f->R.m[r][c]);
+        }
+    }
+    double tr = m[0][0] + m[1][1] + m[2][2];
+    if (tr > m[0][0] && tr > m[1][1] && tr > m[2][2]) {
+        double s = 2 * sqrt(1 + tr);
+        q[0] = 0.25 * s, q[1] = (m[2][1] - m[1][2]) / s, q[2] = (m[0][2] - m[2][0]) / s, q[3] = (m[1][0] - m[0][1]) / s;
+    } else if (m[0][0] > m[1][1] && m[0][0] > m[2][2]) {
+        double s = 2 * sqrt(1 + m[0][0] - m[1][1] - m[2][2]);
+        q[0] = (m[2][1] - m[1][2]) / s, q[1] = 0.25 * s, q[2] = (m[0][1] + m[1][0]) / s, q[3] = (m[0][2] + m[2][0]) / s;
+    } else if (m[1][1] > m[2][2]) {
+        double s = 2 * sqrt(1 + m[1][1] - m[0][0] - m[2][2]);
+        q[0] = (m[0][2] - m[2][0]) / s, q[1] = (m[0][1] + m[1][0]) / s, q[2] = 0.25 * s, q[3] = (m[1][2] + m[2][1]) / s;
+    } else {
+        double s = 2 * sqrt(1 + m[2][2] - m[0][0] - m[1][1]);
+        q[0] = (m[1][0] - m[0][1]) / s, q[1] = (m[0][2] + m[2][0]) / s, q[2] = (m[1][2] + m[2][1]) / s, q[3] = 0.25 * s;
+    }
+    double n = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+    for (int i = 0; i < 4; i++) {
+        q[i] /= n;
+    }
+}
+
+static double wall_us(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec * 1e6 + (double)ts.tv_nsec * 1e-3;
+}
+
+/* A quintic move of the pelvis set-point from the current set-point to target (rest to rest). */
+static void pelvis_move_to(app_body_t *b, const double target[WB_N_VARS])
+{
+    double T = b->p.move_min_s;
+    for (int i = 0; i < WB_N_VARS; i++) {
+        b->mv_a[i] = b->u_sp[i];
+        b->mv_b[i] = target[i];
+        /* the quintic's peak rate is 1.875·|Δ|/T */
+        T = fmax(T, 1.875 * fabs(target[i] - b->u_sp[i]) / b->p.v_max[i]);
+    }
+    b->mv_T = T;
+    b->mv_t = 0;
+    b->mv_active = true;
+}
+
+static void pelvis_move_step(app_body_t *b, double dt)
+{
+    if (!b->mv_active) {
+        for (int i = 0; i < WB_N_VARS; i++) {
+            b->ud_sp[i] = 0;
+        }
+        return;
+    }
+    b->mv_t += dt;
+    double s = fmin(1.0, b->mv_t / b->mv_T);
+    double h = s * s * s * (10 - 15 * s + 6 * s * s);
+    double hd = 30 * s * s * (1 - s) * (1 - s) / b->mv_T;
+    for (int i = 0; i < WB_N_VARS; i++) {
+        b->u_sp[i] = b->mv_a[i] + h * (b->mv_b[i] - b->mv_a[i]);
+        b->ud_sp[i] = hd * (b->mv_b[i] - b->mv_a[i]);
+    }
+    if (s >= 1.0) {
+        b->mv_active = false;
+    }
+}
+
+static bool pelvis_settled(const app_body_t *b)
+{
+    if (b->mv_active) {
+        return false;
+    }
+    for (int i = 0; i < WB_N_VARS; i++) {
+        if (fabs(b->u[i] - b->u_sp[i]) > b->p.settle_tol[i]) {
+            return false;
+        }
+    }
+    return true;
+}
+
+/* The arm has caught up with its set-point and come to rest (a joint move ends on the set-point's
+ * schedule; the servo lags it): a line started earlier would begin with that lag as tracking error. */
+static bool arm_at_rest(const app_ctl_t *a)
+{
+    for (int i = 0; i < a->n; i++) {
+        if (fabs(r_to_double(r_sub(a->q[i], a->q_sp[i]))) > 0.005 || fabs(r_to_double(a->qd[i])) > 0.02) {
+            return false;
+        }
+    }
+    return true;
+}
+
+/* Distance from point c to the axis-aligned box (centre o, half sizes h); the closest box point in *q. */
+static double box_distance(const double c[3], const double o[3], const double h[3], double q[3])
+{
+    double d2 = 0, inside = 1e9;
+    bool in = true;
+    for (int i = 0; i < 3; i++) {
+        double lo = o[i] - h[i], hi = o[i] + h[i];
+        q[i] = c[i] < lo ? lo : (c[i] > hi ? hi : c[i]);
+        d2 += (c[i] - q[i]) * (c[i] - q[i]);
+        in = in && c[i] > lo && c[i] < hi;
+        inside = fmin(inside, fmin(c[i] - lo, hi - c[i]));
+    }
+    return in ? -inside : sqrt(d2);
+}
+
+/*
+ * The arm's links against its own torso: for each link with a radius, the point of its segment
+ * (origin of DH frame i-1 to origin of frame i, the part joint i moves) closest to the torso box,
+ * sampled at 9 points. Passed to the arm controller for FCC/OA; their minimum is recorded.
+ */
+static void torso_proximities(app_body_t *b, app_ctl_t *a)
+{
+    kin_state_t ks;
+    if (kinematics_compute(a->m, a->q, KIN_REF_TOOL, &ks) != KIN_OK) {
+        app_ctl_set_proximities(a, NULL, 0);
+        return;
+    }
+    proximity_t pr[STRATEGY_MAX_PROXIMITIES];
+    int n = 0;
+    for (int i = 1; i <= a->n && n < STRATEGY_MAX_PROXIMITIES; i++) {
+        double rad = b->p.link_radius_m[i - 1];
+        if (!(rad > 0)) {
+            continue;
+        }
+        double best = 1e9, bp[3] = {0, 0, 0}, bq[3] = {0, 0, 0};
+        for (int k = 0; k <= 8; k++) {
+            double t = k / 8.0, c[3], q[3];
+            for (int j = 0; j < 3; j++) {
+                c[j] = (1 - t) * r_to_double(ks.frame[i - 1].p.x[j]) + t * r_to_double(ks.frame[i].p.x[j]);
+            }
+            double d = box_distance(c, b->p.torso_center_m, b->p.torso_half_m, q);
+            if (d < best) {
+                best = d;
+                memcpy(bp, c, sizeof bp);
+                memcpy(bq, q, sizeof bq);
+            }
+        }
+        double nv[3] = {bp[0] - bq[0], bp[1] - bq[1], bp[2] - bq[2]};
+        double nn = sqrt(nv[0] * nv[0] + nv[1] * nv[1] + nv[2] * nv[2]);
+        if (!(nn > 1e-9)) {
+            nv[0] = 0, nv[1] = -1, nv[2] = 0; /* inside the box: push outwards, away from the body's centre */
+            nn = 1;
+        }
+        proximity_t *p = &pr[n++];
+        p->link = i;
+        p->point_m = vec3_make(r_from_double(bp[0]), r_from_double(bp[1]), r_from_double(bp[2]));
+        p->normal = vec3_make(r_from_double(nv[0] / nn), r_from_double(nv[1] / nn), r_from_double(nv[2] / nn));
+        p->distance_m = r_from_double(best - rad);
+        b->min_torso_distance_m = fmin(b->min_torso_distance_m, best - rad);
+    }
+    app_ctl_set_proximities(a, pr, n);
+}
+
+/* The tool pose in the world from the measured arm joints and pelvis. */
+static frame_t tool_world(const app_body_t *b, const app_ctl_t *a)
+{
+    frame_t tool;
+    (void)kinematics_fk(a->m, a->q, &tool);
+    wb_pelvis_t w = to_wb(b->u);
+    frame_t base = whole_body_arm_base(&b->body, &w);
+    return frame_compose(&base, &tool);
+}
+
+/* ---- the layer ---------------------------------------------------------------------------------- */
+
+int app_body_init(app_body_t *b, const app_body_params_t *p, const wb_body_t *body, const pelvis_constraint_t *c,
+                  double epsilon_m3, const scenario_t *scn, const real_t *q_ready, double start_after_s, char *err,
+                  size_t errlen)
+{
+    memset(b, 0, sizeof *b);
+    b->p = *p;
+    b->body = *body;
+    b->cons = *c;
+    b->epsilon_m3 = epsilon_m3;
+    b->opt = pelvis_opt_default_params();
+    b->opt.margin_m = r_from_double(p->margin_m);
+    b->optimise = scn->pelvis_optimise;
+    b->n_reaches = scn->n_reaches;
+    memcpy(b->reach, scn->reach, sizeof b->reach);
+    memcpy(b->q_ready, q_ready, sizeof b->q_ready);
+    b->start_after_s = start_after_s;
+    b->h0_m = r_to_double(whole_body_nominal_height(body));
+    b->phase = b->n_reaches > 0 ? BODY_PH_WAIT : BODY_PH_DONE;
+    if (whole_body_validate(body) != WB_OK) {
+        snprintf(err, errlen, "body model invalid: %s", whole_body_strerror(whole_body_validate(body)));
+        return -1;
+    }
+    return 0;
+}
+
+void app_body_home_mount(const app_body_t *b, real_t out[WB_N_VARS])
+{
+    wb_pelvis_t u0 = {{R_ZERO, R_ZERO, R_ZERO, R_ZERO}};
+    whole_body_mount_joints(&b->body, &u0, out);
+}
+
+/*
+ * The reach's target in the world. A parallel grasp across the box works with the hand turned half a
+ * turn about its approach axis too: the second attempt (after a stall at a joint limit, app_body.h)
+ * uses that orientation, R·Rz(π).
+ */
+static frame_t reach_target(const app_body_t *b, const scn_reach_t *t)
+{
+    frame_t f = frame_from_wxyz(t->target_m, t->target_quat_wxyz);
+    if (b->attempt > 0) {
+        for (int r = 0; r < 3; r++) {
+            f.R.m[r][0] = r_neg(f.R.m[r][0]);
+            f.R.m[r][1] = r_neg(f.R.m[r][1]);
+        }
+    }
+    return f;
+}
+
+/* The arm's joint move back to the start (it also stops any motion still running) and the pelvis's move
+ * back to the nominal stance, together. */
+static void start_return(app_body_t *b, app_ctl_t *a)
+{
+    const double zero[WB_N_VARS] = {0, 0, 0, 0};
+    pelvis_move_to(b, zero);
+    if (app_ctl_move_joints(a, b->q_ready, "reach return", "whole-body sequence") != 0) {
+        b->phase = BODY_PH_DONE; /* torque is off: a fault ended the sequence */
+        return;
+    }
+    b->phase = BODY_PH_RETURN;
+    b->t_phase_s = 0;
+}
+
+static void finish_reach(app_body_t *b, app_ctl_t *a, app_reach_outcome_t o, const char *reason)
+{
+    app_reach_result_t *r = &b->res[b->idx];
+    r->outcome = o;
+    snprintf(r->reason, sizeof r->reason, "%s", reason);
+    /* a line the joint limits stopped (not a refusal for reach, not a fault) gets one more attempt with
+     * the other grasp orientation */
+    b->retry = o == BODY_REACH_FAILED && b->attempt == 0 &&
+               (strstr(reason, "stalled") != NULL || strstr(reason, "timeout") != NULL ||
+                strstr(reason, "would run into its") != NULL || strstr(reason, "not reached") != NULL);
+    if (b->retry) {
+        snprintf(r->first_reason, sizeof r->first_reason, "%s", reason);
+    }
+    r->duration_s = a->t_s - r->t_start_s;
+    r->pelvis_track_max_m = b->track_max_m;
+    r->min_torso_distance_m = b->min_torso_distance_m;
+    /* back to the start. A hand at rest near its target first retracts along its approach axis, out of
+     * the pile (a joint-space move from there would sweep it through the neighbouring boxes); a line
+     * still running (a timeout) is stopped by the joint move itself */
+    if (app_ctl_idle_motion(a) && a->sup.state == SUP_HOLD && b->p.approach_m > 0) {
+        frame_t tool;
+        if (kinematics_fk(a->m, a->q_sp, &tool) == KIN_OK) {
+            app_goal_t g;
+            memset(&g, 0, sizeof g);
+            g.goal_id = 1900 + b->idx;
+            for (int i = 0; i < 3; i++) {
+                g.target_m[i] = r_to_double(r_sub(tool.p.x[i], r_mul(r_from_double(b->p.approach_m), tool.R.m[i][2])));
+            }
+            g.has_orientation = true;
+            quat_from_frame(&tool, g.target_quat_wxyz);
+            g.speed_m_s = b->p.approach_speed_m_s;
+            g.loop = APP_LOOP_CLOSED;
+            g.policy = APP_POLICY_HIERARCHY;
+            char why[APP_REASON_LEN];
+            if (app_ctl_submit_goal(a, &g, why, sizeof why) == 0) {
+                b->phase = BODY_PH_RETRACT;
+                b->t_phase_s = 0;
+                return;
+            }
+        }
+    }
+    start_return(b, a);
+}
+
+static void start_reach(app_body_t *b, app_ctl_t *a)
+{
+    app_reach_result_t *r = &b->res[b->idx];
+    const scn_reach_t *t = &b->reach[b->idx];
+    char first[APP_REASON_LEN];
+    snprintf(first, sizeof first, "%s", b->attempt > 0 ? r->first_reason : "");
+    memset(r, 0, sizeof *r);
+    memcpy(r->first_reason, first, sizeof first);
+    r->attempts = b->attempt + 1;
+    r->run = true;
+    r->t_start_s = a->t_s;
+    r->min_manipulability = 1e9;
+    r->min_upper_arm_m3 = 1e9;
+    r->opt_status = PELVIS_OPT_OK;
+    b->track_max_m = 0;
+    b->min_torso_distance_m = 1e9;
+    frame_t target = reach_target(b, t);
+    frame_t tool_inv = frame_inverse(&a->m->tool);
+    frame_t f7 = frame_compose(&target, &tool_inv);
+    wb_pelvis_t u_now = to_wb(b->u_sp), u_set = u_now;
+    r->r_target_m = r_to_double(pelvis_opt_distance(&b->body, &u_now, f7.p));
+    if (b->optimise) {
+        pelvis_opt_result_t pr;
+        double t0 = wall_us();
+        r->opt_status = pelvis_opt_solve(&b->body, &b->cons, &b->opt, &u_now, f7.p, &u_set, &pr);
+        r->opt_time_us = wall_us() - t0;
+        r->opt_iterations = pr.iterations;
+        r->pelvis_cost_m2 = r_to_double(pr.cost);
+        if (r->opt_status != PELVIS_OPT_OK && r->opt_status != PELVIS_OPT_INFEASIBLE_LIMITS) {
+            u_set = u_now; /* no usable set-point: the arm tries from where the pelvis is */
+        }
+    }
+    double target_u[WB_N_VARS];
+    double moved = 0;
+    for (int i = 0; i < WB_N_VARS; i++) {
+        r->u_set[i] = target_u[i] = r_to_double(u_set.u[i]);
+        moved = fmax(moved, fabs(target_u[i] - b->u_sp[i]));
+    }
+    vec3_t s0 = whole_body_shoulder_world(&b->body, &u_now);
+    vec3_t s1 = whole_body_shoulder_world(&b->body, &u_set);
+    r->shoulder_shift_m = r_to_double(vec3_norm(vec3_sub(s1, s0)));
+    r->pelvis_moved = moved > 1e-6;
+    if (r->pelvis_moved) {
+        pelvis_move_to(b, target_u);
+    }
+    b->phase = BODY_PH_PELVIS;
+    b->t_phase_s = 0;
+}
+
+static void start_arm(app_body_t *b, app_ctl_t *a)
+{
+    app_reach_result_t *r = &b->res[b->idx];
+    const scn_reach_t *t = &b->reach[b->idx];
+    frame_t target = reach_target(b, t);
+    wb_pelvis_t w = to_wb(b->u);
+    b->target_arm = whole_body_world_to_arm(&b->body, &w, &target);
+    frame_t tool_inv = frame_inverse(&a->m->tool);
+    frame_t f7 = frame_compose(&target, &tool_inv);
+    r->r_final_m = r_to_double(pelvis_opt_distance(&b->body, &w, f7.p));
+    /* two lines, as a grasp is approached: to a point approach_m back along the tool's z (the approach
+     * direction) at the target orientation, clear above the pile, then down the approach axis */
+    frame_t via = b->target_arm;
+    for (int i = 0; i < 3; i++) {
+        via.p.x[i] = r_sub(via.p.x[i], r_mul(r_from_double(b->p.approach_m), b->target_arm.R.m[i][2]));
+    }
+    const frame_t *leg[2] = {&via, &b->target_arm};
+    for (int k = b->p.approach_m > 0 ? 0 : 1; k < 2; k++) {
+        app_goal_t g;
+        memset(&g, 0, sizeof g);
+        g.goal_id = 1000 + 2 * b->idx + k;
+        for (int i = 0; i < 3; i++) {
+            g.target_m[i] = r_to_double(leg[k]->p.x[i]);
+        }
+        g.has_orientation = true;
+        quat_from_frame(leg[k], g.target_quat_wxyz);
+        g.speed_m_s = k == 0 ? b->p.speed_m_s : b->p.approach_speed_m_s;
+        g.loop = APP_LOOP_CLOSED;
+        g.policy = APP_POLICY_HIERARCHY;
+        char why[APP_REASON_LEN];
+        if (app_ctl_submit_goal(a, &g, why, sizeof why) != 0) {
+            finish_reach(b, a, BODY_REACH_FAILED, why);
+            return;
+        }
+    }
+    b->phase = BODY_PH_ARM;
+    b->t_phase_s = 0;
+    b->stall_s = 0;
+}
+
+static void observe_arm(app_body_t *b, const app_ctl_t *a)
+{
+    app_reach_result_t *r = &b->res[b->idx];
+    kin_state_t ks;
+    sing_measures_t ms;
+    if (kinematics_compute(a->m, a->q, KIN_REF_TOOL, &ks) != KIN_OK || singularity_measure(a->m, &ks, 0, &ms) != SING_OK) {
+        return;
+    }
+    sing_thresholds_t th = singularity_default_thresholds();
+    sing_class_t cl = singularity_classify(&ms, &th);
+    double upper = ms.has_upper ? r_to_double(ms.upper_arm) : 1e9;
+    bool upper_singular = upper < b->p.sing_upper_frac * b->epsilon_m3;
+    r->cycles++;
+    r->min_manipulability = fmin(r->min_manipulability, r_to_double(ms.manipulability));
+    r->min_upper_arm_m3 = fmin(r->min_upper_arm_m3, upper);
+    if (cl != SING_REGULAR || upper_singular) {
+        r->singular_cycles++;
+    }
+    if (cl == SING_INESCAPABLE || upper_singular) {
+        r->inescapable_cycles++;
+    }
+}
+
+static void take_outcome(app_body_t *b, app_ctl_t *a)
+{
+    app_reach_result_t *r = &b->res[b->idx];
+    const scn_reach_t *t = &b->reach[b->idx];
+    frame_t target = reach_target(b, t);
+    frame_t fin = tool_world(b, a);
+    r->pos_err_m = r_to_double(vec3_norm(vec3_sub(fin.p, target.p)));
+    vec3_t er = rot_error(&target.R, &fin.R);
+    r->rot_err_rad = r_to_double(vec3_norm(er));
+    if (r->pos_err_m < b->p.tol_pos_m && r->rot_err_rad < b->p.tol_rot_rad) {
+        finish_reach(b, a, r->singular_cycles > 0 ? BODY_REACH_SINGULAR : BODY_REACH_OK, "");
+    } else {
+        char why[APP_REASON_LEN];
+        snprintf(why, sizeof why, "not reached: %.1f mm, %.3f rad from the target", r->pos_err_m * 1e3,
+                 r->rot_err_rad);
+        finish_reach(b, a, BODY_REACH_FAILED, why);
+    }
+}
+
+static void sequence(app_body_t *b, app_ctl_t *a, double dt)
+{
+    bool faulted = a->sup.state == SUP_FAULT || a->sup.state == SUP_ESTOP;
+    if (faulted && b->phase != BODY_PH_DONE) {
+        if (b->phase != BODY_PH_WAIT && b->phase != BODY_PH_RETURN && b->phase != BODY_PH_RETRACT) {
+            app_reach_result_t *r = &b->res[b->idx];
+            r->outcome = BODY_REACH_FAILED;
+            snprintf(r->reason, sizeof r->reason, "controller %s: %.120s", supervisor_state_name(a->sup.state),
+                     a->state_reason);
+            r->duration_s = a->t_s - r->t_start_s;
+            r->pelvis_track_max_m = b->track_max_m;
+            r->min_torso_distance_m = b->min_torso_distance_m;
+        }
+        b->phase = BODY_PH_DONE;
+        return;
+    }
+    b->t_phase_s += dt;
+    switch (b->phase) {
+    case BODY_PH_WAIT:
+        if (a->sup.state == SUP_HOLD && app_ctl_idle_motion(a) && a->t_s >= b->start_after_s) {
+            start_reach(b, a);
+        }
+        break;
+    case BODY_PH_PELVIS:
+        if ((pelvis_settled(b) && arm_at_rest(a)) ||
+            (!b->mv_active && b->t_phase_s > b->mv_T + b->p.settle_timeout_s)) {
+            start_arm(b, a);
+        }
+        break;
+    case BODY_PH_ARM:
+        observe_arm(b, a);
+        b->stall_s = a->tm_valid && r_to_double(a->tm.path_scale) < 1e-6 && a->tm.scale_reason == RED_LIMIT_POSITION
+                         ? b->stall_s + dt
+                         : 0.0;
+        if (b->stall_s > b->p.stall_s) {
+            char why[APP_REASON_LEN];
+            snprintf(why, sizeof why, "stalled at joint %d's limit margin for %.1f s", a->tm.scale_joint,
+                     b->p.stall_s);
+            b->stall_s = 0;
+            finish_reach(b, a, BODY_REACH_FAILED, why);
+            break;
+        }
+        if (app_ctl_idle_motion(a) && a->sup.state == SUP_HOLD) {
+            b->phase = BODY_PH_ARM_SETTLE;
+            b->t_phase_s = 0;
+        } else if (b->t_phase_s > b->p.timeout_s) {
+            char why[APP_REASON_LEN];
+            if (a->tm_valid && r_to_double(a->tm.path_scale) < 1e-6 && a->tm.scale_reason == RED_LIMIT_POSITION) {
+                snprintf(why, sizeof why, "timeout: the line stalled at joint %d's limit margin for %.1f s",
+                         a->tm.scale_joint, b->p.timeout_s);
+            } else {
+                snprintf(why, sizeof why, "timeout: the arm's line did not end within %.1f s", b->p.timeout_s);
+            }
+            finish_reach(b, a, BODY_REACH_FAILED, why);
+        }
+        break;
+    case BODY_PH_ARM_SETTLE:
+        observe_arm(b, a);
+        if (b->t_phase_s >= b->p.settle_s) {
+            take_outcome(b, a);
+        }
+        break;
+    case BODY_PH_RETRACT:
+        if ((app_ctl_idle_motion(a) && a->sup.state == SUP_HOLD) || b->t_phase_s > b->p.timeout_s) {
+            start_return(b, a);
+        }
+        break;
+    case BODY_PH_RETURN:
+        if (!a->homing && app_ctl_idle_motion(a) && pelvis_settled(b) && arm_at_rest(a)) {
+            if (b->retry) {
+                b->retry = false;
+                b->attempt = 1;
+            } else {
+                b->idx++;
+                b->attempt = 0;
+            }
+            b->phase = b->idx < b->n_reaches ? BODY_PH_WAIT : BODY_PH_DONE;
+        } else if (b->t_phase_s > b->p.timeout_s) {
+            b->idx++;
+            b->phase = BODY_PH_DONE; /* the start pose is not regained: the rest cannot run fairly */
+        }
+        break;
+    default:
+        break;
+    }
+}
+
+void app_body_cycle(app_body_t *b, app_ctl_t *a, const real_t *mount, double dt_s, real_t effort[WB_N_VARS])
+{
+    double u[WB_N_VARS];
+    for (int i = 0; i < WB_N_VARS; i++) {
+        u[i] = r_to_double(mount[i]);
+    }
+    u[WB_Z] -= b->h0_m;
+    double alpha = 1.0 - exp(-b->p.velocity_filter_omega_rad_s * dt_s);
+    for (int i = 0; i < WB_N_VARS; i++) {
+        double raw = b->have_u ? (u[i] - b->u_prev[i]) / dt_s : 0.0;
+        b->ud[i] += alpha * (raw - b->ud[i]);
+        b->u_prev[i] = b->u[i] = u[i];
+    }
+    b->have_u = true;
+    bool torque = supervisor_output(&a->sup).torque_enabled;
+    if (!torque) {
+        /* no torque: the drives brake; the set-point follows, so enabling does not jump */
+        memcpy(b->u_sp, b->u, sizeof b->u_sp);
+        memset(b->integ, 0, sizeof b->integ);
+        b->mv_active = false;
+    }
+    torso_proximities(b, a);
+    sequence(b, a, dt_s);
+    pelvis_move_step(b, dt_s);
+    double tr = 0;
+    for (int i = 0; i < WB_N_VARS; i++) {
+        double e = b->u_sp[i] - b->u[i];
+        if (i < WB_YAW) {
+            tr += e * e;
+        }
+        if (torque) {
+            b->integ[i] += b->p.ki[i] * e * dt_s;
+            b->integ[i] = fmax(-b->p.i_max[i], fmin(b->p.i_max[i], b->integ[i]));
+        }
+        double f = b->p.feedforward[i] + b->p.kp[i] * e + b->p.kd[i] * (b->ud_sp[i] - b->ud[i]) + b->integ[i];
+        b->effort[i] = torque ? f : 0.0;
+        effort[i] = r_from_double(b->effort[i]);
+    }
+    b->track_max_m = fmax(b->track_max_m, sqrt(tr));
+}
+
+bool app_body_done(const app_body_t *b) { return b->phase == BODY_PH_DONE; }
+
+void app_body_write_json(const app_body_t *b, FILE *f)
+{
+    fprintf(f, "  \"body\": {\"pelvis\": \"%s\", \"epsilon_m3\": %.6g, \"n_reaches\": %d, \"reaches\": [\n",
+            b->optimise ? "optimise" : "fixed", b->epsilon_m3, b->n_reaches);
+    for (int k = 0; k < b->n_reaches; k++) {
+        const app_reach_result_t *r = &b->res[k];
+        fprintf(f,
+                "    {\"reach\": %d, \"box\": %d, \"run\": %s, \"outcome\": \"%s\", \"reason\": \"", k + 1,
+                b->reach[k].box, r->run ? "true" : "false", r->run ? app_reach_outcome_name(r->outcome) : "failed");
+        for (const char *c = r->run ? r->reason : "not run"; *c; c++) {
+            fputc(*c == '"' || *c == '\\' ? '\'' : *c, f);
+        }
+        fprintf(f, "\", \"attempts\": %d, \"first_reason\": \"", r->attempts);
+        for (const char *c = r->first_reason; *c; c++) {
+            fputc(*c == '"' || *c == '\\' ? '\'' : *c, f);
+        }
+        fprintf(f,
+                "\", \"pelvis_moved\": %s, \"opt_status\": \"%s\", \"opt_iterations\": %d, \"opt_time_us\": %.3f, "
+                "\"u_set\": [%.5f, %.5f, %.5f, %.5f], \"pelvis_cost_m2\": %.6g, \"shoulder_shift_m\": %.5f, "
+                "\"r_target_m\": %.5f, \"r_final_m\": %.5f, \"pelvis_track_max_m\": %.5f, \"min_torso_distance_m\": %.4f, "
+                "\"min_manipulability\": %.6g, \"min_upper_arm_m3\": %.6g, \"singular_cycles\": %d, "
+                "\"inescapable_cycles\": %d, \"cycles\": %d, \"pos_err_m\": %.6f, \"rot_err_rad\": %.6f, "
+                "\"t_start_s\": %.3f, \"duration_s\": %.3f}%s\n",
+                r->pelvis_moved ? "true" : "false", pelvis_opt_strerror(r->opt_status), r->opt_iterations,
+                r->opt_time_us, r->u_set[0], r->u_set[1], r->u_set[2], r->u_set[3], r->pelvis_cost_m2,
+                r->shoulder_shift_m, r->r_target_m, r->r_final_m, r->pelvis_track_max_m,
+                r->min_torso_distance_m > 1e8 ? 0.0 : r->min_torso_distance_m,
+                r->min_manipulability > 1e8 ? 0.0 : r->min_manipulability,
+                r->min_upper_arm_m3 > 1e8 ? 0.0 : r->min_upper_arm_m3, r->singular_cycles, r->inescapable_cycles,
+                r->cycles, r->pos_err_m, r->rot_err_rad, r->t_start_s, r->duration_s,
+                k + 1 < b->n_reaches ? "," : "");
+    }
+    fprintf(f, "  ]}");
+}
