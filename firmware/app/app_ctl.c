@@ -687,6 +687,8 @@ static int start_goal(app_ctl_t *a, const app_goal_t *g, char *reason, size_t le
     return 0;
 }
 
+void app_ctl_refuse(app_ctl_t *a, const char *text) { push_fault(a, APP_FAULT_COMMAND_REFUSED, 0, text); }
+
 void app_ctl_set_proximities(app_ctl_t *a, const proximity_t *p, int n)
 {
     a->n_prox = n < 0 ? 0 : (n > STRATEGY_MAX_PROXIMITIES ? STRATEGY_MAX_PROXIMITIES : n);

@@ -271,6 +271,9 @@ int app_ctl_submit_goal(app_ctl_t *a, const app_goal_t *g, char *reason, size_t 
  */
 void app_ctl_set_safety(app_ctl_t *a, app_safety_t s, const char *text);
 
+/** Records an inbound message or request the controller does not act on, with the reason (an info fault). */
+void app_ctl_refuse(app_ctl_t *a, const char *text);
+
 /**
  * The link–obstacle proximities (base frame) the next cycles' redundancy resolution sees (FCC/OA):
  * obstacles or the robot's own body, computed outside the controller. n is capped at

@@ -60,6 +60,9 @@ typedef struct {
     const char *trace;
     int trace_decim;
     int rt_priority;
+    int rt_cpu;    /* --rt-cpu: the control thread's CPU (-1: not pinned) */
+    int plant_cpu; /* --plant-cpu: the in-process robot thread's CPU (-1: not pinned) */
+    bool rt_latency_qos; /* --rt-latency-qos: hold /dev/cpu_dma_latency at 0 us while running */
     const char *sim_config;
     bool quiet;
     const char *faults[16]; /* --fault KEY=VALUE (docs/faults.md) */
@@ -93,7 +96,8 @@ static void usage(void)
             "usage: armctl (--scenario FILE | --robot FILE) [--controller FILE] [--can IFACE|inproc]\n"
             "              [--mode lockstep|realtime] [--rate HZ] [--duration S] [--lcm-url URL | --no-lcm]\n"
             "              [--summary FILE.json] [--trace FILE.csv] [--trace-decimation N] [--rt-priority P]\n"
-            "              [--sim-config FILE] [--quiet] [--fault KEY=VALUE ...]\n");
+            "              [--rt-cpu N] [--plant-cpu N] [--rt-latency-qos] [--sim-config FILE] [--quiet]\n"
+            "              [--fault KEY=VALUE ...]\n");
 }
 
 static int parse_args(int argc, char **argv, args_t *a)
@@ -101,6 +105,8 @@ static int parse_args(int argc, char **argv, args_t *a)
     memset(a, 0, sizeof *a);
     a->trace_decim = 1;
     a->rt_priority = 50; /* libbarrett's RT priority */
+    a->rt_cpu = -1; /* not pinned unless asked for (docs/hil.md: pinning measured no better on this VM) */
+    a->plant_cpu = -1;
     for (int i = 1; i < argc; i++) {
         const char *k = argv[i];
         const char *v = i + 1 < argc ? argv[i + 1] : NULL;
@@ -141,8 +147,12 @@ static int parse_args(int argc, char **argv, args_t *a)
             a->quiet = true;
             continue;
         }
+        if (strcmp(k, "--rt-latency-qos") == 0) {
+            a->rt_latency_qos = true;
+            continue;
+        }
         if ((strcmp(k, "--rate") == 0 || strcmp(k, "--duration") == 0 || strcmp(k, "--trace-decimation") == 0 ||
-             strcmp(k, "--rt-priority") == 0) &&
+             strcmp(k, "--rt-priority") == 0 || strcmp(k, "--rt-cpu") == 0 || strcmp(k, "--plant-cpu") == 0) &&
             v != NULL) {
             char *end;
             double x = strtod(v, &end);
@@ -156,6 +166,10 @@ static int parse_args(int argc, char **argv, args_t *a)
                 a->duration_s = x;
             } else if (strcmp(k, "--trace-decimation") == 0) {
                 a->trace_decim = x < 1 ? 1 : (int)x;
+            } else if (strcmp(k, "--rt-cpu") == 0) {
+                a->rt_cpu = x < 0 ? -1 : (int)x;
+            } else if (strcmp(k, "--plant-cpu") == 0) {
+                a->plant_cpu = x < 0 ? -1 : (int)x;
             } else {
                 a->rt_priority = (int)x;
             }
@@ -183,6 +197,7 @@ static int parse_args(int argc, char **argv, args_t *a)
 typedef struct {
     sim_node_t node;
     int rt_priority; /* > 0: SCHED_FIFO at this priority (the real robot's pucks do not wait for the OS) */
+    int cpu;         /* >= 0: pinned to this CPU (realtime) */
     atomic_int stop;
     atomic_int ready;
     int failed;
@@ -192,9 +207,8 @@ typedef struct {
 static void *plant_main(void *arg)
 {
     plant_t *pl = arg;
-    if (pl->rt_priority > 0) {
-        struct sched_param sp = {.sched_priority = pl->rt_priority};
-        (void)pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp); /* best effort, like rt_setup */
+    if (!(rt_thread_setup(pl->rt_priority, pl->cpu) & 2)) { /* best effort, like rt_setup */
+        pl->cpu = -1;                                         /* not pinned (the summary says so) */
     }
     atomic_store(&pl->ready, 1);
     while (!atomic_load(&pl->stop)) {
@@ -811,8 +825,11 @@ static int write_summary(const char *path, const args_t *A, const app_ctl_t *a, 
     fprintf(f, "  \"period_p99_us\": %.3f,\n", sm.p99_us);
     fprintf(f, "  \"jitter_p99_us\": %.3f,\n  \"jitter_max_us\": %.3f,\n  \"compute_max_us\": %.3f,\n",
             sm.jitter_p99_us, sm.jitter_max_us, sm.max_work_us);
+    fprintf(f, "  \"missed_releases\": %llu,\n", (unsigned long long)sm.missed_releases);
     fprintf(f, "  \"sched_fifo\": %s,\n  \"mlockall\": %s,\n", rts->fifo ? "true" : "false",
             rts->memlocked ? "true" : "false");
+    fprintf(f, "  \"rt_cpu\": %d,\n  \"plant_cpu\": %d,\n  \"latency_qos\": %s,\n", rts->pinned ? rts->cpu : -1,
+            pl ? pl->cpu : -1, rts->latency_qos ? "true" : "false");
     fprintf(f, "  \"can_lost_replies\": %llu,\n  \"can_late_replies\": %llu,\n  \"can_retries\": %llu,\n",
             (unsigned long long)wb->stats.lost_replies, (unsigned long long)wb->stats.late_replies,
             (unsigned long long)wb->stats.retries);
@@ -1128,7 +1145,12 @@ int main(int argc, char **argv)
             fprintf(stderr, "armctl: in-process plant: %s\n", err);
             return 3;
         }
-        plant.rt_priority = lockstep ? 0 : (A.rt_priority > 1 ? A.rt_priority - 1 : 1);
+        /* below the controller; above it when both share one CPU, so that the robot answers a frame at
+         * once like the pucks' hardware (else every reply costs two context switches - measured) */
+        bool one_cpu = A.plant_cpu >= 0 && A.plant_cpu == A.rt_cpu;
+        plant.rt_priority = lockstep ? 0 : one_cpu ? (A.rt_priority < 99 ? A.rt_priority + 1 : 99)
+                                                   : (A.rt_priority > 1 ? A.rt_priority - 1 : 1);
+        plant.cpu = lockstep ? -1 : A.plant_cpu;
         if (pthread_create(&plant_thread, NULL, plant_main, &plant) != 0) {
             fprintf(stderr, "armctl: cannot start the plant thread\n");
             return 3;
@@ -1229,7 +1251,7 @@ int main(int argc, char **argv)
     }
     if (rc == 0) {
         if (!lockstep) {
-            rt_setup(A.rt_priority, &rts);
+            rt_setup(A.rt_priority, A.rt_cpu, A.rt_latency_qos, &rts);
             if (rts.warning[0] && !A.quiet) {
                 fprintf(stderr, "armctl: warning: %s\n", rts.warning);
             }
@@ -1257,6 +1279,18 @@ int main(int argc, char **argv)
                 } else if (msg.channel == LCM_CH_GOAL) {
                     bool refused;
                     handle_goal(&T, &app, &msg.u.goal, &refused);
+                } else if (msg.channel == LCM_CH_PELVIS_CMD) {
+                    /* valid (lcm_link checked it) but not acted on: say so, never drop it silently */
+                    char why[APP_REASON_LEN];
+                    snprintf(why, sizeof why, "pelvis command %d refused: %s", (int)msg.u.pelvis.command_id,
+                             has_body ? "the scenario's whole-body sequence drives the pelvis (no LCM pelvis commands)"
+                                      : "this robot has no pelvis");
+                    app_ctl_refuse(&app, why);
+                } else if (msg.channel == LCM_CH_SCENE) {
+                    char why[APP_REASON_LEN];
+                    snprintf(why, sizeof why, "scene %d refused: obstacles over LCM are not used by this controller",
+                             (int)msg.u.scene.scene_id);
+                    app_ctl_refuse(&app, why);
                 }
             }
             /* the scenario's goals, once the arm has settled */
@@ -1339,10 +1373,8 @@ int main(int argc, char **argv)
 
             int64_t end = rt_now_ns();
             rt_stats_cycle_end(&rs, start, end, lockstep ? start + (int64_t)1e12 : next + period_ns);
-            next += period_ns;
-            if (!lockstep && next < end - 10 * period_ns) {
-                next = end + period_ns; /* far behind: do not burst */
-            }
+            /* late: skip the release times already passed (counted), no burst of catch-up cycles */
+            next = lockstep ? next + period_ns : rt_stats_next_release(&rs, next, end);
 
             /* telemetry (never blocks: full queues drop and count) */
             for (int k = 0; k < app.faults_n; k++) {
@@ -1408,14 +1440,16 @@ int main(int argc, char **argv)
         }
     }
     (void)wam_bus_safe_hold(&wb);
+    rt_release(&rts);
 
     rt_summary_t sm = rt_stats_summary(&rs);
     if (!A.quiet) {
         fprintf(stderr,
                 "armctl: %s after %.3f s, %llu cycles (%s, %s): period mean %.1f us p99 %.1f us, jitter p99 %.1f "
-                "us, max %.1f us, overruns %llu\n",
+                "us, max %.1f us, overruns %llu (%llu releases skipped)\n",
                 status, app.t_s, (unsigned long long)sm.cycles, lockstep ? "lockstep" : "realtime", transport,
-                sm.mean_us, sm.p99_us, sm.jitter_p99_us, sm.jitter_max_us, (unsigned long long)sm.overruns);
+                sm.mean_us, sm.p99_us, sm.jitter_p99_us, sm.jitter_max_us, (unsigned long long)sm.overruns,
+                (unsigned long long)sm.missed_releases);
     }
     lcm_link_flush(T.link, 500);
     if (plant_running) {

@@ -1,37 +1,121 @@
+/* sched_setaffinity and the CPU_* macros are GNU extensions of <sched.h> */
+#define _GNU_SOURCE
 #include "rt.h"
 
 #include <errno.h>
+#include <fcntl.h>
 #include <sched.h>
 #include <stdio.h>
 #include <string.h>
 #include <sys/mman.h>
+#include <sys/prctl.h>
 #include <time.h>
+#include <unistd.h>
 
-void rt_setup(int priority, rt_setup_t *out)
+int rt_cpu_count(void)
 {
-    memset(out, 0, sizeof *out);
-    out->priority = priority;
+    long n = sysconf(_SC_NPROCESSORS_ONLN);
+    return n < 1 ? 1 : (int)n;
+}
+
+/* Touches RT_STACK_PREFAULT_BYTES below the caller's frame, one write per page, so those stack pages are
+ * mapped (and, after mlockall(MCL_FUTURE), locked) before the loop runs. */
+static void __attribute__((noinline)) prefault_stack(void)
+{
+    volatile unsigned char buf[RT_STACK_PREFAULT_BYTES];
+    for (size_t i = 0; i < sizeof buf; i += 4096) {
+        buf[i] = 0;
+    }
+}
+
+/* On Linux sched_setscheduler(0, ...) and sched_setaffinity(0, ...) act on the calling thread only. */
+static int set_fifo(int priority)
+{
     struct sched_param sp;
     memset(&sp, 0, sizeof sp);
     sp.sched_priority = priority;
-    int e1 = 0, e2 = 0;
-    if (sched_setscheduler(0, SCHED_FIFO, &sp) == 0) {
-        out->fifo = true;
-    } else {
-        e1 = errno;
+    return sched_setscheduler(0, SCHED_FIFO, &sp) == 0 ? 0 : errno;
+}
+
+static int pin_cpu(int cpu)
+{
+    if (cpu >= CPU_SETSIZE) {
+        return EINVAL;
     }
-    if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0) {
-        out->memlocked = true;
-    } else {
-        e2 = errno;
+    cpu_set_t cs;
+    CPU_ZERO(&cs);
+    CPU_SET(cpu, &cs);
+    return sched_setaffinity(0, sizeof cs, &cs) == 0 ? 0 : errno;
+}
+
+static void warn_add(rt_setup_t *out, const char *what, int err)
+{
+    size_t n = strlen(out->warning);
+    snprintf(out->warning + n, sizeof out->warning - n, "%s%s (%s)", n ? "; " : "real-time set-up incomplete: ", what,
+             strerror(err));
+}
+
+void rt_setup(int priority, int cpu, bool latency_qos, rt_setup_t *out)
+{
+    memset(out, 0, sizeof *out);
+    out->priority = priority;
+    out->cpu = cpu;
+    out->qos_fd = -1;
+    int e = set_fifo(priority);
+    out->fifo = e == 0;
+    if (e) {
+        warn_add(out, "SCHED_FIFO refused, running at normal priority", e);
     }
-    if (!out->fifo || !out->memlocked) {
-        snprintf(out->warning, sizeof out->warning,
-                 "real-time set-up incomplete:%s%s%s%s%s%s; running at normal priority",
-                 out->fifo ? "" : " SCHED_FIFO refused (", out->fifo ? "" : strerror(e1), out->fifo ? "" : ")",
-                 out->memlocked ? "" : " mlockall refused (", out->memlocked ? "" : strerror(e2),
-                 out->memlocked ? "" : ")");
+    if (cpu >= 0) {
+        e = pin_cpu(cpu);
+        out->pinned = e == 0;
+        if (e) {
+            warn_add(out, "CPU affinity refused", e);
+        }
     }
+    e = mlockall(MCL_CURRENT | MCL_FUTURE) == 0 ? 0 : errno;
+    out->memlocked = e == 0;
+    if (e) {
+        warn_add(out, "mlockall refused", e);
+    }
+    if (latency_qos) {
+        /* PM QoS: the request holds while the file stays open */
+        int fd = open("/dev/cpu_dma_latency", O_RDWR | O_CLOEXEC);
+        int32_t zero_us = 0;
+        if (fd >= 0 && write(fd, &zero_us, sizeof zero_us) == (ssize_t)sizeof zero_us) {
+            out->latency_qos = true;
+            out->qos_fd = fd;
+        } else {
+            warn_add(out, "no 0 us wake-up latency request (/dev/cpu_dma_latency)", errno);
+            if (fd >= 0) {
+                close(fd);
+            }
+        }
+    }
+    (void)prctl(PR_SET_TIMERSLACK, 1UL, 0UL, 0UL, 0UL);
+    prefault_stack();
+}
+
+void rt_release(rt_setup_t *s)
+{
+    if (s->qos_fd >= 0) {
+        close(s->qos_fd);
+        s->qos_fd = -1;
+    }
+}
+
+int rt_thread_setup(int priority, int cpu)
+{
+    int got = 0;
+    if (priority > 0 && set_fifo(priority) == 0) {
+        got |= 1;
+    }
+    if (cpu >= 0 && pin_cpu(cpu) == 0) {
+        got |= 2;
+    }
+    (void)prctl(PR_SET_TIMERSLACK, 1UL, 0UL, 0UL, 0UL);
+    prefault_stack();
+    return got;
 }
 
 int64_t rt_now_ns(void)
@@ -91,12 +175,25 @@ void rt_stats_cycle_end(rt_stats_t *s, int64_t start_ns, int64_t end_ns, int64_t
     }
 }
 
+int64_t rt_stats_next_release(rt_stats_t *s, int64_t release_ns, int64_t end_ns)
+{
+    int64_t next = release_ns + s->period_ns;
+    if (next <= end_ns && s->period_ns > 0) {
+        /* closed form: a stall of seconds (debugger) costs no loop */
+        int64_t skip = (end_ns - next) / s->period_ns + 1;
+        s->missed_releases += (uint64_t)skip;
+        next += skip * s->period_ns;
+    }
+    return next;
+}
+
 rt_summary_t rt_stats_summary(const rt_stats_t *s)
 {
     rt_summary_t r;
     memset(&r, 0, sizeof r);
     r.cycles = s->cycles;
     r.overruns = s->overruns;
+    r.missed_releases = s->missed_releases;
     r.max_work_us = (double)s->max_work_ns / 1e3;
     if (s->cycles == 0) {
         return r;

@@ -3,6 +3,7 @@
 #include "test_support.h"
 
 #include <stdlib.h>
+#include <string.h>
 
 #include "rt.h"
 
@@ -60,15 +61,54 @@ static void test_sleep_until_is_absolute(void **state)
     assert_true(rt_now_ns() - t0 < 1000000000);
 }
 
+/* After an overrun the next release is the first grid point after the work ended; the skipped ones are
+ * counted, never run back to back. */
+static void test_next_release_skips_passed_releases(void **state)
+{
+    (void)state;
+    rt_stats_t *s = malloc(sizeof *s);
+    assert_non_null(s);
+    rt_stats_init(s, 1000000); /* 1 ms */
+    int64_t r = 5000000000LL;
+    /* on time: the next grid point */
+    assert_true(rt_stats_next_release(s, r, r + 300000) == r + 1000000);
+    assert_int_equal(s->missed_releases, 0);
+    /* work ends exactly at the next release: that one has passed, skip to the one after */
+    assert_true(rt_stats_next_release(s, r, r + 1000000) == r + 2000000);
+    assert_int_equal(s->missed_releases, 1);
+    /* a 6.4 ms stall: releases r+1 .. r+6 ms passed, the next is r+7 ms */
+    assert_true(rt_stats_next_release(s, r, r + 6400000) == r + 7000000);
+    assert_int_equal(s->missed_releases, 7);
+    rt_summary_t sm = rt_stats_summary(s);
+    assert_int_equal(sm.missed_releases, 7);
+    /* a stall of an hour costs no loop */
+    assert_true(rt_stats_next_release(s, r, r + 3600000000000LL + 1) == r + 3600001000000LL);
+    free(s);
+}
+
 static void test_setup_reports_what_it_got(void **state)
 {
     (void)state;
     rt_setup_t su;
-    rt_setup(10, &su);
+    int cpu = rt_cpu_count() - 1;
+    assert_true(cpu >= 0);
+    rt_setup(10, cpu, true, &su);
     assert_int_equal(su.priority, 10);
-    if (!su.fifo || !su.memlocked) {
+    assert_int_equal(su.cpu, cpu);
+    if (!su.fifo || !su.memlocked || !su.pinned || !su.latency_qos) {
         assert_true(su.warning[0] != '\0');
     }
+    assert_true(su.latency_qos == (su.qos_fd >= 0));
+    rt_release(&su);
+    assert_int_equal(su.qos_fd, -1);
+    rt_release(&su); /* twice is harmless */
+    /* a CPU that does not exist is refused and said */
+    rt_setup(10, 100000, false, &su);
+    assert_false(su.pinned);
+    assert_non_null(strstr(su.warning, "CPU affinity refused"));
+    rt_release(&su);
+    /* another thread's set-up: nothing asked, nothing granted */
+    assert_int_equal(rt_thread_setup(0, -1), 0);
 }
 
 int main(void)
@@ -76,6 +116,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_summary_of_known_periods),
         cmocka_unit_test(test_sleep_until_is_absolute),
+        cmocka_unit_test(test_next_release_skips_passed_releases),
         cmocka_unit_test(test_setup_reports_what_it_got),
     };
     return cmocka_run_group_tests_name("rt", tests, NULL, NULL);
