@@ -105,20 +105,8 @@ static void test_reach_needs_the_pelvis(void **state)
 
 static void expect_params_error(const char *from, const char *to, const char *needle)
 {
-    FILE *in = fopen("config/controllers/hubo_whole_body.ini", "r");
-    assert_non_null(in);
-    static char text[16000];
-    size_t n = fread(text, 1, sizeof text - 1, in);
-    fclose(in);
-    text[n] = '\0';
-    char *p = strstr(text, from);
-    assert_non_null(p);
-    char path[] = "/tmp/test_app_body_XXXXXX";
-    int fd = mkstemp(path);
-    assert_true(fd >= 0);
-    FILE *f = fdopen(fd, "w");
-    fprintf(f, "%.*s%s%s", (int)(p - text), text, to, p + strlen(from));
-    fclose(f);
+    char path[64];
+    ts_write_variant("config/controllers/hubo_whole_body.ini", from, to, path);
     app_body_params_t bp;
     char err[512];
     int rc = app_body_params_load(path, &bp, err, sizeof err);

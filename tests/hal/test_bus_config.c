@@ -145,22 +145,8 @@ static void test_hubo_bus(void **state)
 
 static void expect_hubo_error(const char *from, const char *to, const char *needle)
 {
-    FILE *in = fopen("config/robots/hubo_arm.ini", "r");
-    assert_non_null(in);
-    static char text[40000];
-    size_t n = fread(text, 1, sizeof text - 1, in);
-    fclose(in);
-    text[n] = '\0';
-    char *p = strstr(text, from);
-    assert_non_null(p);
-    static char out[40000];
-    snprintf(out, sizeof out, "%.*s%s%s", (int)(p - text), text, to, p + strlen(from));
-    char path[] = "/tmp/test_bus_hubo_XXXXXX";
-    int fd = mkstemp(path);
-    assert_true(fd >= 0);
-    FILE *f = fdopen(fd, "w");
-    fputs(out, f);
-    fclose(f);
+    char path[64];
+    ts_write_variant("config/robots/hubo_arm.ini", from, to, path);
     bus_config_t b;
     char err[256];
     int rc = bus_config_load(path, &b, err, sizeof err);

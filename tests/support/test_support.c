@@ -2,6 +2,8 @@
 
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
 
 #include "robot_config.h"
 
@@ -48,4 +50,28 @@ void ts_random_q(ts_rng_t *r, const chain_model_t *m, double margin_rad, real_t 
         double hi = r_to_double(m->joint[i].q_max_rad) - margin_rad;
         q[i] = r_from_double(ts_rng_uniform(r, lo, hi));
     }
+}
+
+void ts_write_variant(const char *src, const char *from, const char *to, char *path)
+{
+    static char text[65536];
+    FILE *in = fopen(src, "r");
+    if (in == NULL) {
+        fail_msg("cannot open %s", src);
+    }
+    size_t n = fread(text, 1, sizeof text - 1, in);
+    fclose(in);
+    text[n] = '\0';
+    const char *p = strstr(text, from);
+    if (p == NULL) {
+        fail_msg("%s has no '%s'", src, from);
+    }
+    strcpy(path, "/tmp/ts_variant_XXXXXX");
+    int fd = mkstemp(path);
+    FILE *f = fd >= 0 ? fdopen(fd, "w") : NULL;
+    if (f == NULL) {
+        fail_msg("cannot create a file under /tmp");
+    }
+    fprintf(f, "%.*s%s%s", (int)(p - text), text, to, p + strlen(from));
+    fclose(f);
 }

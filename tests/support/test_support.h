@@ -24,6 +24,12 @@
 #define TOL(d, f, x) (f)
 #else
 #define TOL(d, f, x) (d)
+/**
+ * Writes a copy of the file src with the first occurrence of from replaced by to into a new file
+ * under /tmp (its name into path, at least 40 bytes), or fails the test. The caller unlinks it.
+ */
+void ts_write_variant(const char *src, const char *from, const char *to, char *path);
+
 #endif
 
 /** Fails the test (with both values and the expression) when |a - b| > tol. */
@@ -46,5 +52,11 @@ void ts_load_robot(const char *name, chain_model_t *m);
 
 /** Uniform random configuration within the joint limits shrunk by margin_rad. */
 void ts_random_q(ts_rng_t *r, const chain_model_t *m, double margin_rad, real_t *q);
+
+/**
+ * Writes a copy of the file src with the first occurrence of from replaced by to into a new file
+ * under /tmp (its name into path, at least 40 bytes), or fails the test. The caller unlinks it.
+ */
+void ts_write_variant(const char *src, const char *from, const char *to, char *path);
 
 #endif
