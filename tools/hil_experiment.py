@@ -220,7 +220,7 @@ def plot(rep, plot_dir):
                     (rep["success_rate"] or 0, rep["baseline_success_rate"] or 0), fontsize=9)
     ax[0].legend()
     for key, col, mk in (("baseline", "tab:gray", "x"), ("pelvis", "tab:blue", "o")):
-        rs = rep["reaches"][key]
+        rs = [r for r in rep["reaches"][key] if r["run"]]  # "not run" (a fault ended its pile) has no measures
         ax[1].scatter([r["r_target_m"] for r in rs], [r["min_upper_arm_m3"] for r in rs], c=col, marker=mk, s=18,
                       label=key)
     ax[1].set_xlabel("shoulder-wrist distance of the target at the nominal pelvis (m)")
