@@ -51,6 +51,16 @@ TEST_CMD_hil-rt := BUILD=$(BUILD) RT_SECONDS=5 tests/hil/hil_checks.py rt
 rt-timing: $(HIL_BINS)
 	BUILD=$(BUILD) RT_SECONDS=60 RT_STRICT=1 tests/hil/hil_checks.py rt
 
+# ---- make bench: bench-rt, the real-time loop next to the machine's own floor ----
+# cyclictest (rt-tests) then armctl's real-time loop, 10 s at 1 kHz and at 500 Hz each,
+# -> $(BUILD)/bench/rt.json (docs/benchmarks.md, docs/hil.md).
+DEPS_PKGS += rt-tests
+BENCH_TARGETS += bench-rt
+.PHONY: bench-rt
+bench-rt: $(HIL_BINS) | deps
+	@mkdir -p $(BUILD)/bench
+	tools/bench/bench_rt.py $(BUILD) $(BUILD)/bench/rt.json 10
+
 # ---- make hil-all: every scenario and variant at full length (lockstep, in-process) ----
 .PHONY: hil-all
 hil-all: $(HIL_BINS)

@@ -60,14 +60,15 @@ typedef struct {
     const char *trace;
     int trace_decim;
     int rt_priority;
-    int rt_cpu;    /* --rt-cpu: the control thread's CPU (-1: not pinned) */
-    int plant_cpu; /* --plant-cpu: the in-process robot thread's CPU (-1: not pinned) */
+    int rt_cpu;    /* --rt-cpu: the control thread's CPU (-1: not pinned, CPU_AUTO: see main) */
+    int plant_cpu; /* --plant-cpu: the in-process robot thread's CPU (-1: not pinned, CPU_AUTO: see main) */
     bool rt_latency_qos; /* --rt-latency-qos: hold /dev/cpu_dma_latency at 0 us while running */
     const char *sim_config;
     bool quiet;
     const char *faults[16]; /* --fault KEY=VALUE (docs/faults.md) */
     int n_faults;
 } args_t;
+#define CPU_AUTO (-2) /* --rt-cpu / --plant-cpu not given */
 
 /* Controller-side fault injection (--fault; the simulator-side keys go to sim_fault_parse). */
 enum { FI_GOAL_NONE = 0, FI_GOAL_NAN, FI_GOAL_INF, FI_GOAL_OUT_OF_WORKSPACE, FI_GOAL_UNREACHABLE, FI_GOAL_JOINT_LIMIT };
@@ -105,8 +106,8 @@ static int parse_args(int argc, char **argv, args_t *a)
     memset(a, 0, sizeof *a);
     a->trace_decim = 1;
     a->rt_priority = 50; /* libbarrett's RT priority */
-    a->rt_cpu = -1; /* not pinned unless asked for (docs/hil.md: pinning measured no better on this VM) */
-    a->plant_cpu = -1;
+    a->rt_cpu = CPU_AUTO;
+    a->plant_cpu = CPU_AUTO;
     for (int i = 1; i < argc; i++) {
         const char *k = argv[i];
         const char *v = i + 1 < argc ? argv[i + 1] : NULL;
@@ -1086,6 +1087,15 @@ int main(int argc, char **argv)
     pthread_t plant_thread;
     bool plant_running = false;
     const char *transport = inproc ? "inproc" : ifname;
+    /* realtime: the controller and the in-process robot share the last CPU unless told otherwise
+     * (measured, docs/hil.md: on two CPUs of this VM the robot thread stalls on its own, 300-640 replies a
+     * minute go missing and runs end in link faults; on one CPU they stall together) */
+    if (A.rt_cpu == CPU_AUTO) {
+        A.rt_cpu = !lockstep && inproc ? rt_cpu_count() - 1 : -1;
+    }
+    if (A.plant_cpu == CPU_AUTO) {
+        A.plant_cpu = A.rt_cpu;
+    }
     if (inproc) {
         ibus = can_inproc_bus_create();
         if (ibus == NULL || can_inproc_open(&can, ibus, "armctl") != CAN_OK ||
@@ -1145,12 +1155,14 @@ int main(int argc, char **argv)
             fprintf(stderr, "armctl: in-process plant: %s\n", err);
             return 3;
         }
-        /* below the controller; above it when both share one CPU, so that the robot answers a frame at
-         * once like the pucks' hardware (else every reply costs two context switches - measured) */
-        bool one_cpu = A.plant_cpu >= 0 && A.plant_cpu == A.rt_cpu;
-        plant.rt_priority = lockstep ? 0 : one_cpu ? (A.rt_priority < 99 ? A.rt_priority + 1 : 99)
-                                                   : (A.rt_priority > 1 ? A.rt_priority - 1 : 1);
+        /* below the controller: on a shared CPU the robot's world step never delays the controller's
+         * wake-up, and its replies to a GET P wake the controller once, not once per puck (measured,
+         * docs/hil.md) */
+        plant.rt_priority = lockstep ? 0 : (A.rt_priority > 1 ? A.rt_priority - 1 : 1);
         plant.cpu = lockstep ? -1 : A.plant_cpu;
+        if (!lockstep) {
+            can_inproc_set_batch(&plant_can, true);
+        }
         if (pthread_create(&plant_thread, NULL, plant_main, &plant) != 0) {
             fprintf(stderr, "armctl: cannot start the plant thread\n");
             return 3;

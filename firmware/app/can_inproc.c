@@ -9,6 +9,7 @@
 
 typedef struct {
     bool open;
+    bool batch; /* can_inproc_set_batch: receivers are woken when this endpoint next waits */
     struct can_inproc_bus *bus;
     can_if_t *c;
     int head, count;
@@ -20,7 +21,15 @@ struct can_inproc_bus {
     pthread_cond_t cv;
     inproc_ep_t ep[CAN_INPROC_MAX_ENDPOINTS];
     uint64_t overflows;
+    bool wake_owed; /* a batch endpoint queued frames and has not woken the receivers yet */
 };
+
+/* Wakes every waiting receiver; with the bus mutex held. */
+static void wake_receivers(can_inproc_bus_t *b)
+{
+    pthread_cond_broadcast(&b->cv);
+    b->wake_owed = false;
+}
 
 static int64_t mono_us(void)
 {
@@ -98,7 +107,11 @@ static can_err_t ip_send(can_if_t *c, const can_frame_t *f)
         e->q[(e->head + e->count) % CAN_INPROC_QUEUE_LEN] = fr;
         e->count++;
     }
-    pthread_cond_broadcast(&b->cv);
+    if (self->batch) {
+        b->wake_owed = true;
+    } else {
+        wake_receivers(b);
+    }
     pthread_mutex_unlock(&b->mu);
     return CAN_OK;
 }
@@ -117,6 +130,9 @@ static can_err_t ip_recv(can_if_t *c, can_frame_t *f, int64_t timeout_us)
         deadline.tv_nsec -= 1000000000L;
     }
     pthread_mutex_lock(&b->mu);
+    if (e->batch && b->wake_owed) {
+        wake_receivers(b); /* the burst this endpoint sent is complete: it is about to take or wait */
+    }
     for (;;) {
         while (e->count > 0) {
             can_frame_t fr = e->q[e->head];
@@ -174,9 +190,27 @@ static void ip_close(can_if_t *c)
         return;
     }
     pthread_mutex_lock(&b->mu);
+    if (ep_of(c)->batch && b->wake_owed) {
+        wake_receivers(b);
+    }
     ep_of(c)->open = false;
+    ep_of(c)->batch = false;
     pthread_mutex_unlock(&b->mu);
     c->impl = NULL;
+}
+
+void can_inproc_set_batch(can_if_t *c, bool on)
+{
+    can_inproc_bus_t *b = bus_of(c);
+    if (b == NULL) {
+        return;
+    }
+    pthread_mutex_lock(&b->mu);
+    ep_of(c)->batch = on;
+    if (!on && b->wake_owed) {
+        wake_receivers(b);
+    }
+    pthread_mutex_unlock(&b->mu);
 }
 
 static const can_ops_t inproc_ops = {ip_send, ip_recv, ip_set_filters, ip_now_us, ip_wait_us, ip_close};

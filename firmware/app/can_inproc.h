@@ -30,6 +30,17 @@ void can_inproc_bus_destroy(can_inproc_bus_t *bus);
 /** Opens endpoint c on bus. CAN_E_FULL when CAN_INPROC_MAX_ENDPOINTS are open. */
 can_err_t can_inproc_open(can_if_t *c, can_inproc_bus_t *bus, const char *name);
 
+/**
+ * Batched sending for endpoint c (on = true): its frames are queued at once as before, but the
+ * receivers are woken only when c next receives (can_recv, also a poll) or closes - one wake-up for a
+ * burst instead of one per frame. For a thread that answers in bursts and then waits, like the
+ * in-process robot answering GET P with one frame per puck: when the receiver runs at a higher
+ * priority on the same CPU, every per-frame wake-up preempts the sender, two context switches a frame
+ * (measured, docs/hil.md). A receiver already waiting sees a burst at the latest when its own timeout
+ * expires, so nothing is lost if the sender never waits again. off wakes whatever is owed.
+ */
+void can_inproc_set_batch(can_if_t *c, bool on);
+
 /** Frames dropped on the bus because a receiver's queue was full. */
 uint64_t can_inproc_overflows(const can_inproc_bus_t *bus);
 

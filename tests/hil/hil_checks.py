@@ -203,10 +203,12 @@ def rt():
             check("real time %d Hz ran" % rate, False, r.stderr.strip()[-300:])
             continue
         j = json.load(open(s))
-        detail = ("cycles %d, overruns %d, jitter p99 %.1f us (goal <= 100), max %.1f us, compute max %.1f us, "
-                  "SCHED_FIFO %s, status %s, in-process CAN" %
-                  (j["cycles"], j["overruns"], j["jitter_p99_us"], j["jitter_max_us"], j["compute_max_us"],
-                   j["sched_fifo"], j["status"]))
+        detail = ("cycles %d, overruns %d (%d releases skipped), period min/mean/max/p99 %.0f/%.1f/%.0f/%.1f us, "
+                  "jitter p99 %.1f us (goal <= 100), max %.1f us, compute max %.1f us, SCHED_FIFO %s, "
+                  "CPU controller %d robot %d, status %s, in-process CAN" %
+                  (j["cycles"], j["overruns"], j["missed_releases"], j["period_min_us"], j["period_mean_us"],
+                   j["period_max_us"], j["period_p99_us"], j["jitter_p99_us"], j["jitter_max_us"],
+                   j["compute_max_us"], j["sched_fifo"], j["rt_cpu"], j["plant_cpu"], j["status"]))
         if strict:
             ok = j["overruns"] == 0 and not j["faults"] and j["cycles"] >= rate * secs * 0.99
             check("real time %d Hz for %g s: overruns 0" % (rate, secs), ok, detail)
