@@ -130,22 +130,6 @@ static wb_pelvis_t to_wb(const double u[WB_N_VARS])
     return w;
 }
 
-static frame_t frame_from_wxyz(const double p[3], const double q[4])
-{
-    double w = q[0], x = q[1], y = q[2], z = q[3];
-    const double R[3][3] = {{1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)},
-                            {2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)},
-                            {2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)}};
-    frame_t f = frame_identity();
-    for (int r = 0; r < 3; r++) {
-        f.p.x[r] = r_from_double(p[r]);
-        for (int c = 0; c < 3; c++) {
-            f.R.m[r][c] = r_from_double(R[r][c]);
-        }
-    }
-    return f;
-}
-
 /* Shepperd's method: the largest of the four squared components first, so no near-zero division. */
 static void quat_from_frame(const frame_t *f, double q[4])
 {
@@ -263,10 +247,9 @@ static double box_distance(const double c[3], const double o[3], const double h[
  * (origin of DH frame i-1 to origin of frame i, the part joint i moves) closest to the torso box,
  * sampled at 9 points. Passed to the arm controller for FCC/OA; their minimum is recorded.
  */
-static void torso_proximities(app_body_t *b, app_ctl_t *a)
+static void torso_proximities(app_body_t *b, app_ctl_t *a, const kin_state_t *ks)
 {
-    kin_state_t ks;
-    if (kinematics_compute(a->m, a->q, KIN_REF_TOOL, &ks) != KIN_OK) {
+    if (ks == NULL) {
         app_ctl_set_proximities(a, NULL, 0);
         return;
     }
@@ -281,7 +264,7 @@ static void torso_proximities(app_body_t *b, app_ctl_t *a)
         for (int k = 0; k <= 8; k++) {
             double t = k / 8.0, c[3], q[3];
             for (int j = 0; j < 3; j++) {
-                c[j] = (1 - t) * r_to_double(ks.frame[i - 1].p.x[j]) + t * r_to_double(ks.frame[i].p.x[j]);
+                c[j] = (1 - t) * r_to_double(ks->frame[i - 1].p.x[j]) + t * r_to_double(ks->frame[i].p.x[j]);
             }
             double d = box_distance(c, b->p.torso_center_m, b->p.torso_half_m, q);
             if (d < best) {
@@ -356,7 +339,7 @@ void app_body_home_mount(const app_body_t *b, real_t out[WB_N_VARS])
  */
 static frame_t reach_target(const app_body_t *b, const scn_reach_t *t)
 {
-    frame_t f = frame_from_wxyz(t->target_m, t->target_quat_wxyz);
+    frame_t f = app_frame_from_quat(t->target_m, t->target_quat_wxyz);
     if (b->attempt > 0) {
         for (int r = 0; r < 3; r++) {
             f.R.m[r][0] = r_neg(f.R.m[r][0]);
@@ -513,12 +496,11 @@ static void start_arm(app_body_t *b, app_ctl_t *a)
     b->stall_s = 0;
 }
 
-static void observe_arm(app_body_t *b, const app_ctl_t *a)
+static void observe_arm(app_body_t *b, const app_ctl_t *a, const kin_state_t *ks)
 {
     app_reach_result_t *r = &b->res[b->idx];
-    kin_state_t ks;
     sing_measures_t ms;
-    if (kinematics_compute(a->m, a->q, KIN_REF_TOOL, &ks) != KIN_OK || singularity_measure(a->m, &ks, 0, &ms) != SING_OK) {
+    if (ks == NULL || singularity_measure(a->m, ks, 0, &ms) != SING_OK) {
         return;
     }
     sing_thresholds_t th = singularity_default_thresholds();
@@ -555,7 +537,7 @@ static void take_outcome(app_body_t *b, app_ctl_t *a)
     }
 }
 
-static void sequence(app_body_t *b, app_ctl_t *a, double dt)
+static void sequence(app_body_t *b, app_ctl_t *a, double dt, const kin_state_t *ks)
 {
     bool faulted = a->sup.state == SUP_FAULT || a->sup.state == SUP_ESTOP;
     if (faulted && b->phase != BODY_PH_DONE) {
@@ -585,7 +567,7 @@ static void sequence(app_body_t *b, app_ctl_t *a, double dt)
         }
         break;
     case BODY_PH_ARM:
-        observe_arm(b, a);
+        observe_arm(b, a, ks);
         b->stall_s = a->tm_valid && r_to_double(a->tm.path_scale) < 1e-6 && a->tm.scale_reason == RED_LIMIT_POSITION
                          ? b->stall_s + dt
                          : 0.0;
@@ -612,7 +594,7 @@ static void sequence(app_body_t *b, app_ctl_t *a, double dt)
         }
         break;
     case BODY_PH_ARM_SETTLE:
-        observe_arm(b, a);
+        observe_arm(b, a, ks);
         if (b->t_phase_s >= b->p.settle_s) {
             take_outcome(b, a);
         }
@@ -663,8 +645,11 @@ void app_body_cycle(app_body_t *b, app_ctl_t *a, const real_t *mount, double dt_
         memset(b->integ, 0, sizeof b->integ);
         b->mv_active = false;
     }
-    torso_proximities(b, a);
-    sequence(b, a, dt_s);
+    /* one kinematics pass of the measured arm serves the torso distances and the reach's singularity watch */
+    kin_state_t ks;
+    const kin_state_t *ksp = kinematics_compute(a->m, a->q, KIN_REF_TOOL, &ks) == KIN_OK ? &ks : NULL;
+    torso_proximities(b, a, ksp);
+    sequence(b, a, dt_s, ksp);
     pelvis_move_step(b, dt_s);
     double tr = 0;
     for (int i = 0; i < WB_N_VARS; i++) {

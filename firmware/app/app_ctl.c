@@ -239,7 +239,7 @@ double app_segment_distance(const double p[3], const double a[3], const double b
     return sqrt(d2);
 }
 
-static frame_t frame_from_quat(const double p[3], const double q[4])
+frame_t app_frame_from_quat(const double p[3], const double q[4])
 {
     double w = q[0], x = q[1], y = q[2], z = q[3];
     double n = sqrt(w * w + x * x + y * y + z * z);
@@ -648,7 +648,7 @@ static int start_goal(app_ctl_t *a, const app_goal_t *g, char *reason, size_t le
         te = traj_hold(&a->traj, &from, R_ZERO);
     } else {
         if (g->has_orientation) {
-            to = frame_from_quat(g->target_m, g->target_quat_wxyz);
+            to = app_frame_from_quat(g->target_m, g->target_quat_wxyz);
         }
         for (int i = 0; i < 3; i++) {
             to.p.x[i] = r_from_double(g->target_m[i]);

@@ -287,6 +287,9 @@ void app_ctl_cycle(app_ctl_t *a, const real_t *q_meas, bool link_ok, app_cycle_o
 /** True when no goal runs or waits. */
 bool app_ctl_idle_motion(const app_ctl_t *a);
 
+/** The frame at point p (m) with the orientation of quaternion q (w, x, y, z; normalised here). */
+frame_t app_frame_from_quat(const double p[3], const double q[4]);
+
 /** Distance (m) of point p to the segment a-b. */
 double app_segment_distance(const double p[3], const double a[3], const double b[3]);
 
