@@ -57,6 +57,9 @@ void app_params_default(app_params_t *p, const chain_model_t *m)
     p->limit_fault_margin_rad = 0.01;
     p->start_tolerance_m = 0.01;
     p->workspace_z_min_m = -10.0;
+    p->goal_speed_min_m_s = 1e-4;
+    p->goal_speed_max_m_s = 2.0;
+    p->goal_duration_max_s = 3600.0;
     p->gains.n = m->n_joints;
     for (int i = 0; i < m->n_joints; i++) {
         p->gains.kp[i] = r_from_double(lb_kp[i]);
@@ -239,6 +242,20 @@ double app_segment_distance(const double p[3], const double a[3], const double b
     return sqrt(d2);
 }
 
+double app_reach_radius_m(const chain_model_t *m)
+{
+    double r = 0;
+    for (int i = 0; i < m->n_joints; i++) {
+        double a = r_to_double(m->joint[i].a_m), d = r_to_double(m->joint[i].d_m);
+        r += sqrt(a * a + d * d);
+    }
+    double t = 0;
+    for (int i = 0; i < 3; i++) {
+        t += r_to_double(m->tool.p.x[i]) * r_to_double(m->tool.p.x[i]);
+    }
+    return r + sqrt(t);
+}
+
 frame_t app_frame_from_quat(const double p[3], const double q[4])
 {
     double w = q[0], x = q[1], y = q[2], z = q[3];
@@ -265,14 +282,15 @@ frame_t app_frame_from_quat(const double p[3], const double q[4])
  * squares from seed (rad); on success seed is replaced by the solution, so a caller walking along a
  * line continues from the previous point (a solution far from the seed's branch is not searched).
  */
-static bool reachable(const chain_model_t *m, real_t *seed, const double target[3])
+static bool reachable(const chain_model_t *m, real_t *seed, const double target[3], uint32_t *iters)
 {
     int n = m->n_joints;
     double q[CHAIN_MAX_JOINTS];
     for (int i = 0; i < n; i++) {
         q[i] = r_to_double(seed[i]);
     }
-    for (int it = 0; it < 300; it++) {
+    for (int it = 0; it < APP_REACH_IK_ITERATIONS; it++) {
+        (*iters)++;
         real_t qr[CHAIN_MAX_JOINTS];
         for (int i = 0; i < n; i++) {
             qr[i] = r_from_double(q[i]);
@@ -418,7 +436,8 @@ static int refuse(app_ctl_t *a, const app_goal_t *g, char *reason, size_t len, c
     return -1;
 }
 
-/* The set-point the next goal starts from: the end of the queue, or where the arm is commanded now. */
+static void cancel_queue(app_ctl_t *a, const char *by);
+
 int app_ctl_move_joints(app_ctl_t *a, const real_t *q, const char *what, const char *src)
 {
     char why[APP_REASON_LEN];
@@ -441,16 +460,20 @@ int app_ctl_move_joints(app_ctl_t *a, const real_t *q, const char *what, const c
     a->homing = true;
     a->moving = false;
     a->settling = false;
-    a->queue_n = 0;
+    cancel_queue(a, what);
     a->home_t_s = 0;
     return 0;
 }
 
+/* Where the next line would start: the last queued line's target (a queued hold has none: holds are
+ * never queued, see app_ctl_submit_goal), else the running line's end, else the set-point's pose. */
 static void next_start(const app_ctl_t *a, double p[3])
 {
-    if (a->queue_n > 0) {
-        memcpy(p, a->queue[a->queue_n - 1].target_m, sizeof(double) * 3);
-        return;
+    for (int k = a->queue_n - 1; k >= 0; k--) {
+        if (!a->queue[k].hold) {
+            memcpy(p, a->queue[k].target_m, sizeof(double) * 3);
+            return;
+        }
     }
     if (a->moving) {
         memcpy(p, a->line_p1, sizeof(double) * 3);
@@ -464,11 +487,117 @@ static void next_start(const app_ctl_t *a, double p[3])
     }
 }
 
+/*
+ * Is the whole line p0 -> target (m, base frame) in reach within the joint limits? Every
+ * APP_REACH_STEP_M along it is solved by reachable(), walking the seed from the set-point. The
+ * work is bounded for any finite input: the reach sphere and the line length are checked before
+ * the step count is formed. false with the reason in why.
+ */
+static bool line_in_reach(app_ctl_t *a, const double p0[3], const double target[3], char *why, size_t len)
+{
+    /* Bounded before any loop: nothing beyond the chain's reach sphere (an upper bound: every
+     * link's length plus the tool's, around the base origin) gets to the point-by-point check, and
+     * the step count is formed only from a length that fits it (no overflow for any finite goal). */
+    double reach = app_reach_radius_m(a->m), dist = 0;
+    for (int i = 0; i < 3; i++) {
+        double d = target[i] - r_to_double(a->m->base.p.x[i]);
+        dist += d * d;
+    }
+    dist = sqrt(dist);
+    if (!(dist <= reach)) {
+        snprintf(why, len, "target is %.3g m from the base, beyond the arm's reach of %.3f m: out of reach",
+                 dist, reach);
+        return false;
+    }
+    double len_m = sqrt((target[0] - p0[0]) * (target[0] - p0[0]) +
+                        (target[1] - p0[1]) * (target[1] - p0[1]) +
+                        (target[2] - p0[2]) * (target[2] - p0[2]));
+    if (!(len_m <= APP_REACH_MAX_STEPS * APP_REACH_STEP_M)) {
+        snprintf(why, len, "line of %.3g m is out of the workspace", len_m);
+        return false;
+    }
+    int steps = (int)(len_m / APP_REACH_STEP_M) + 1;
+    uint32_t *iters = &a->met.admission_ik_iterations_last;
+    real_t seed[CHAIN_MAX_JOINTS];
+    memcpy(seed, a->q_sp, sizeof seed);
+    for (int s = 0; s <= steps; s++) {
+        double t = (double)s / steps, pt[3];
+        for (int i = 0; i < 3; i++) {
+            pt[i] = p0[i] + t * (target[i] - p0[i]);
+        }
+        bool ok = reachable(a->m, seed, pt, iters);
+        if (!ok) {
+            /* a seed at a singularity (the folded home pose: elbow at pi, joints on their limits)
+             * gives the Newton steps no direction: retry from a seed pulled towards mid-range */
+            static const double pull[3] = {0.2, 0.6, 1.0};
+            for (int tr = 0; tr < 3 && !ok; tr++) {
+                real_t alt[CHAIN_MAX_JOINTS];
+                for (int i = 0; i < a->n; i++) {
+                    real_t mid = r_mul(R(0.5), r_add(a->m->joint[i].q_min_rad, a->m->joint[i].q_max_rad));
+                    alt[i] = r_add(seed[i], r_mul(r_from_double(pull[tr]), r_sub(mid, seed[i])));
+                }
+                ok = reachable(a->m, alt, pt, iters);
+                if (ok) {
+                    memcpy(seed, alt, sizeof seed);
+                }
+            }
+        }
+        if (!ok) {
+            snprintf(why, len, "point (%.3f, %.3f, %.3f) m of the line is out of reach", pt[0], pt[1],
+                     pt[2]);
+            return false;
+        }
+    }
+    return true;
+}
+
 static int start_goal(app_ctl_t *a, const app_goal_t *g, char *reason, size_t len);
+
+/* Drops every queued goal, recording their ids and who cancelled them (by) as an info fault. */
+static void cancel_queue(app_ctl_t *a, const char *by)
+{
+    if (a->queue_n == 0) {
+        return;
+    }
+    char why[APP_REASON_LEN];
+    int off = snprintf(why, sizeof why, "%s cancelled queued goal(s)", by);
+    for (int k = 0; k < a->queue_n && off > 0 && (size_t)off < sizeof why; k++) {
+        off += snprintf(why + off, sizeof why - (size_t)off, " %d", (int)a->queue[k].goal_id);
+    }
+    push_fault(a, APP_FAULT_COMMAND_REFUSED, 0, why);
+    a->met.goals_cancelled += (uint64_t)a->queue_n;
+    a->queue_n = 0;
+}
+
+/*
+ * A hold stops what runs now, not after it: the running line or joint move ends this cycle with the
+ * set-point where it is (zero set-point velocity; the servo brakes the arm), every queued goal is
+ * cancelled (recorded, with their ids), and the arm holds there (state HOLD) until the next goal.
+ */
+static int hold_now(app_ctl_t *a, const app_goal_t *g, char *reason, size_t len)
+{
+    char why[APP_REASON_LEN];
+    snprintf(why, sizeof why, "hold (goal %d)", (int)g->goal_id);
+    cancel_queue(a, why);
+    bool was_moving = a->moving || a->homing;
+    a->moving = false;
+    a->homing = false;
+    a->settling = false;
+    memcpy(a->q_hold, a->q_sp, sizeof a->q_hold);
+    memset(a->qd_sp, 0, sizeof a->qd_sp);
+    snprintf(why, sizeof why, "goal %d: hold at the current set-point%s", (int)g->goal_id,
+             was_moving ? " (motion stopped)" : "");
+    if (a->sup.state == SUP_ACTIVE) {
+        app_ctl_event(a, SUP_EV_GOAL_DONE, APP_FAULT_NONE, why);
+    }
+    snprintf(reason, len, "%s", why);
+    return 0;
+}
 
 int app_ctl_submit_goal(app_ctl_t *a, const app_goal_t *g, char *reason, size_t len)
 {
     char why[APP_REASON_LEN];
+    a->met.admission_ik_iterations_last = 0;
     if (!finite3(g->target_m) || (g->has_start && !finite3(g->start_m)) || !isfinite(g->speed_m_s) ||
         !isfinite(g->sine_amplitude_rad) || !isfinite(g->sine_period_s)) {
         return refuse(a, g, reason, len, "a number is NaN or infinite");
@@ -485,8 +614,10 @@ int app_ctl_submit_goal(app_ctl_t *a, const app_goal_t *g, char *reason, size_t 
             return refuse(a, g, reason, len, "orientation is not a unit quaternion");
         }
     }
-    if (!g->hold && !(g->speed_m_s > 0 && g->speed_m_s <= 2.0)) {
-        snprintf(why, sizeof why, "speed %g m/s outside (0, 2]", g->speed_m_s);
+    /* a lower bound, not just > 0: a denormal speed is a line that never ends */
+    if (!g->hold && !(g->speed_m_s >= a->p.goal_speed_min_m_s && g->speed_m_s <= a->p.goal_speed_max_m_s)) {
+        snprintf(why, sizeof why, "speed %g m/s outside [%g, %g]", g->speed_m_s, a->p.goal_speed_min_m_s,
+                 a->p.goal_speed_max_m_s);
         return refuse(a, g, reason, len, why);
     }
     if (g->policy < 0 || g->policy >= APP_POLICY_COUNT) {
@@ -508,17 +639,19 @@ int app_ctl_submit_goal(app_ctl_t *a, const app_goal_t *g, char *reason, size_t 
         snprintf(why, sizeof why, "state %s does not accept goals (enable first)", supervisor_state_name(st));
         return refuse(a, g, reason, len, why);
     }
+    if (g->hold) {
+        return hold_now(a, g, reason, len);
+    }
     if (a->homing) {
         return refuse(a, g, reason, len, "homing in progress");
     }
-    if (!g->hold) {
+    double p0[3] = {0, 0, 0};
+    {
         if (g->target_m[2] < a->p.workspace_z_min_m) {
-            snprintf(why, sizeof why, "target z = %.3f m below the workspace floor %.3f m", g->target_m[2],
+            snprintf(why, sizeof why, "target z = %.4g m below the workspace floor %.3f m", g->target_m[2],
                      a->p.workspace_z_min_m);
             return refuse(a, g, reason, len, why);
         }
-        /* the whole line must be reachable: check every 2 cm along it */
-        double p0[3] = {0, 0, 0};
         next_start(a, p0);
         if (g->has_start) {
             double d = sqrt((g->start_m[0] - p0[0]) * (g->start_m[0] - p0[0]) +
@@ -531,48 +664,15 @@ int app_ctl_submit_goal(app_ctl_t *a, const app_goal_t *g, char *reason, size_t 
             }
             memcpy(p0, g->start_m, sizeof p0);
         }
-        double len_m = sqrt((g->target_m[0] - p0[0]) * (g->target_m[0] - p0[0]) +
-                            (g->target_m[1] - p0[1]) * (g->target_m[1] - p0[1]) +
-                            (g->target_m[2] - p0[2]) * (g->target_m[2] - p0[2]));
-        int steps = (int)(len_m / 0.02) + 1;
-        real_t seed[CHAIN_MAX_JOINTS];
-        memcpy(seed, a->q_sp, sizeof seed);
-        if (steps > 500) {
-            snprintf(why, sizeof why, "line of %.2f m is out of the workspace", len_m);
-            return refuse(a, g, reason, len, why);
-        }
-        for (int s = 0; s <= steps; s++) {
-            double t = (double)s / steps, pt[3];
-            for (int i = 0; i < 3; i++) {
-                pt[i] = p0[i] + t * (g->target_m[i] - p0[i]);
-            }
-            bool ok = reachable(a->m, seed, pt);
-            if (!ok) {
-                /* a seed at a singularity (the folded home pose: elbow at pi, joints on their limits)
-                 * gives the Newton steps no direction: retry from a seed pulled towards mid-range */
-                static const double pull[3] = {0.2, 0.6, 1.0};
-                for (int tr = 0; tr < 3 && !ok; tr++) {
-                    real_t alt[CHAIN_MAX_JOINTS];
-                    for (int i = 0; i < a->n; i++) {
-                        real_t mid = r_mul(R(0.5), r_add(a->m->joint[i].q_min_rad, a->m->joint[i].q_max_rad));
-                        alt[i] = r_add(seed[i], r_mul(r_from_double(pull[tr]), r_sub(mid, seed[i])));
-                    }
-                    ok = reachable(a->m, alt, pt);
-                    if (ok) {
-                        memcpy(seed, alt, sizeof seed);
-                    }
-                }
-            }
-            if (!ok) {
-                snprintf(why, sizeof why, "point (%.3f, %.3f, %.3f) m of the line is out of reach", pt[0], pt[1],
-                         pt[2]);
-                return refuse(a, g, reason, len, why);
-            }
-        }
     }
     if (a->moving) {
         if (a->queue_n >= APP_GOAL_QUEUE) {
             return refuse(a, g, reason, len, "goal queue full");
+        }
+        /* checked now from where the line will start, and again when it starts (start_goal): the
+         * running line may end short of its target */
+        if (!line_in_reach(a, p0, g->target_m, why, sizeof why)) {
+            return refuse(a, g, reason, len, why);
         }
         a->queue[a->queue_n++] = *g;
         snprintf(reason, len, "goal %d queued", (int)g->goal_id);
@@ -641,6 +741,16 @@ static int start_goal(app_ctl_t *a, const app_goal_t *g, char *reason, size_t le
     if (redundancy_params_check(a->m, &gp) != RED_OK) {
         return refuse(a, g, reason, len, "controller parameters do not fit the goal (fixed joint?)");
     }
+    if (!g->hold) {
+        char rwhy[APP_REASON_LEN];
+        double p0[3];
+        for (int i = 0; i < 3; i++) {
+            p0[i] = r_to_double(from.p.x[i]);
+        }
+        if (!line_in_reach(a, p0, g->target_m, rwhy, sizeof rwhy)) {
+            return refuse(a, g, reason, len, rwhy);
+        }
+    }
     frame_t to = from;
     bool position_only = gp.task_dim < 6;
     traj_error_t te;
@@ -663,6 +773,12 @@ static int start_goal(app_ctl_t *a, const app_goal_t *g, char *reason, size_t le
         return refuse(a, g, reason, len, why);
     }
     char why[APP_REASON_LEN];
+    double dur_s = r_to_double(traj_duration(&a->traj));
+    if (!(dur_s >= 0 && dur_s <= a->p.goal_duration_max_s)) {
+        snprintf(why, sizeof why, "the line would take %.3g s, over the %.0f s a goal may take", dur_s,
+                 a->p.goal_duration_max_s);
+        return refuse(a, g, reason, len, why);
+    }
     if (!g->hold && g->policy == APP_POLICY_FIXED && !line_clears_limits(a, &gp, why, sizeof why)) {
         return refuse(a, g, reason, len, why);
     }
@@ -1038,6 +1154,7 @@ void app_metrics_write_json(const app_ctl_t *a, FILE *f)
     fprintf(f, "  \"saturated_cycles\": %llu,\n", (unsigned long long)m->saturated_cycles);
     fprintf(f, "  \"goals_done\": %llu,\n", (unsigned long long)m->goals_done);
     fprintf(f, "  \"goals_refused\": %llu,\n", (unsigned long long)m->goals_refused);
+    fprintf(f, "  \"goals_cancelled\": %llu,\n", (unsigned long long)m->goals_cancelled);
     fprintf(f, "  \"goals_aborted\": %llu,\n", (unsigned long long)m->goals_aborted);
     fprintf(f, "  \"solver_stops\": %llu,\n", (unsigned long long)m->solver_stops);
     fprintf(f, "  \"final_state\": \"%s\"\n", supervisor_state_name(a->sup.state));

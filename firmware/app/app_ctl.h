@@ -62,6 +62,9 @@ typedef struct {
     double limit_fault_margin_rad; /* q outside [q_min − this, q_max + this] → fault */
     double start_tolerance_m;     /* a line's start must be this close to the current set-point */
     double workspace_z_min_m;     /* targets below this (base frame) are refused (the floor / table) */
+    double goal_speed_min_m_s;    /* a line's speed must be in [min, max] (m/s) ... */
+    double goal_speed_max_m_s;
+    double goal_duration_max_s;   /* ... and its planned duration at most this (s) */
     servo_gains_t gains;
     redundancy_params_t rp;       /* the controller config (redundancy resolution) */
 } app_params_t;
@@ -105,6 +108,14 @@ typedef enum { APP_CMD_ENABLE = 1, APP_CMD_IDLE = 2, APP_CMD_HOME = 3, APP_CMD_E
 #define APP_MAX_TRANSITIONS 16
 #define APP_REASON_LEN 160
 #define APP_GOAL_QUEUE 8
+/* Goal admission checks a line's reach every APP_REACH_STEP_M (m), at most APP_REACH_MAX_STEPS
+ * steps: a longer line (over 10 m) is refused before any IK is run. */
+#define APP_REACH_STEP_M 0.02
+#define APP_REACH_MAX_STEPS 500
+/* Each point: up to APP_REACH_IK_ITERATIONS damped-least-squares steps from 4 seeds. A goal is
+ * checked at most twice (when submitted behind a running line, and when it starts). */
+#define APP_REACH_IK_ITERATIONS 300
+#define APP_ADMISSION_IK_ITERATIONS_MAX (2u * (APP_REACH_MAX_STEPS + 2u) * 4u * APP_REACH_IK_ITERATIONS)
 
 /** One supervisor transition with its reason (drained by the app to publish). */
 typedef struct {
@@ -148,6 +159,8 @@ typedef struct {
     double velocity_jump_border_rad_s; /* the same, only cycles inside a fuzzy band (blended weights) */
     uint64_t border_cycles;
     uint64_t goals_done, goals_refused, goals_aborted;
+    uint64_t goals_cancelled;        /* queued goals dropped by a hold or a joint move */
+    uint32_t admission_ik_iterations_last; /* IK steps the last app_ctl_submit_goal ran (its work) */
     uint64_t faults;
     uint64_t solver_stops;
     double torque_max_ratio;         /* max_i |τ_i|/τmax_i */
@@ -286,6 +299,13 @@ void app_ctl_cycle(app_ctl_t *a, const real_t *q_meas, bool link_ok, app_cycle_o
 
 /** True when no goal runs or waits. */
 bool app_ctl_idle_motion(const app_ctl_t *a);
+
+/**
+ * An upper bound of the distance (m) from the base origin any tool position of chain m can have:
+ * Σ sqrt(a_i² + d_i²) over the DH rows plus the tool offset's length. Targets beyond it are refused
+ * before any IK runs.
+ */
+double app_reach_radius_m(const chain_model_t *m);
 
 /** The frame at point p (m) with the orientation of quaternion q (w, x, y, z; normalised here). */
 frame_t app_frame_from_quat(const double p[3], const double q[4]);
