@@ -2,7 +2,10 @@
  * lcm-flood - floods the controller's inbound LCM channels with garbage (issue 11, docs/faults.md):
  * RATE messages per second on EVERY channel for SECONDS s. Half of them are random bytes of random
  * length (0-300), half start with the channel type's real 8-byte fingerprint followed by random
- * bytes, so they get past LCM's type check into the decoder and lcm_link's validation.
+ * bytes, so they get past LCM's type check into the decoder and lcm_link's validation. Garbage is
+ * malformed by construction: a fingerprinted message that happens to decode as a well-formed one
+ * (a zero-obstacle ARM_SCENE is only a few bytes) is drawn again, so the check "none accepted"
+ * cannot fail by chance; how many were redrawn is printed.
  *
  *   lcm-flood [--lcm-url URL] [--rate N] [--seconds S] [--seed N] [CHANNEL ...]
  *
@@ -21,6 +24,7 @@
 #include "lcmtypes/armlcm_operator_command_t.h"
 #include "lcmtypes/armlcm_pelvis_command_t.h"
 #include "lcmtypes/armlcm_scene_t.h"
+#include "lcmtypes/armlcm_wire.h"
 
 #define FLOOD_MAX_CH 8
 
@@ -49,6 +53,15 @@ static int64_t hash_of(const char *ch)
         return __armlcm_pelvis_command_t_get_hash();
     }
     return 0;
+}
+
+/* Is buf a well-formed message of ch's type (the bounded wire checker: the generated decoders
+ * would malloc whatever length a random string header claims)? What lcm_link then decides about its
+ * values is its own business: a well-formed one is never sent. */
+static int well_formed(const char *ch, const uint8_t *buf, int len)
+{
+    const aw_type_t *t = aw_type_by_hash(hash_of(ch));
+    return t != NULL && aw_check(t, buf, len, NULL) == AW_OK;
 }
 
 static int64_t now_ns(void)
@@ -111,7 +124,7 @@ int main(int argc, char **argv)
     const int64_t tick_ns = 1000000;
     double per_tick = rate / 1000.0, owed = 0;
     int64_t t0 = now_ns(), next = t0, end = t0 + (int64_t)(seconds * 1e9);
-    uint64_t sent = 0, errors = 0;
+    uint64_t sent = 0, errors = 0, redrawn = 0;
     uint8_t buf[8 + 300];
     while (next < end) {
         owed += per_tick;
@@ -119,18 +132,30 @@ int main(int argc, char **argv)
         owed -= n;
         for (int m = 0; m < n; m++) {
             for (int c = 0; c < nch; c++) {
-                uint32_t r = rng_next(&seed);
-                int len = (int)(r % 301u);
-                int off = 0;
-                if ((r >> 16) & 1u) {
-                    uint64_t h = (uint64_t)hash_of(chans[c]);
-                    for (int b = 0; b < 8; b++) {
-                        buf[b] = (uint8_t)(h >> (56 - 8 * b));
+                int len = 0, off = 0;
+                for (int tries = 0;; tries++) {
+                    uint32_t r = rng_next(&seed);
+                    len = (int)(r % 301u);
+                    off = 0;
+                    if ((r >> 16) & 1u) {
+                        uint64_t h = (uint64_t)hash_of(chans[c]);
+                        for (int b = 0; b < 8; b++) {
+                            buf[b] = (uint8_t)(h >> (56 - 8 * b));
+                        }
+                        off = 8;
                     }
-                    off = 8;
-                }
-                for (int b = off; b < off + len; b++) {
-                    buf[b] = (uint8_t)rng_next(&seed);
+                    for (int b = off; b < off + len; b++) {
+                        buf[b] = (uint8_t)rng_next(&seed);
+                    }
+                    if (!well_formed(chans[c], buf, off + len)) {
+                        break;
+                    }
+                    redrawn++;
+                    if (tries >= 100) { /* cannot happen with random bytes; never send a valid one */
+                        fprintf(stderr, "lcm-flood: 100 draws in a row decoded as valid %s messages\n", chans[c]);
+                        lcm_destroy(lcm);
+                        return 1;
+                    }
                 }
                 if (lcm_publish(lcm, chans[c], buf, (unsigned)(off + len)) == 0) {
                     sent++;
@@ -144,8 +169,10 @@ int main(int argc, char **argv)
         clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, NULL);
     }
     double wall = (double)(now_ns() - t0) * 1e-9;
-    printf("lcm-flood: %llu messages on %d channels in %.2f s (%.0f per channel per second), %llu publish errors\n",
-           (unsigned long long)sent, nch, wall, (double)sent / nch / wall, (unsigned long long)errors);
+    printf("lcm-flood: %llu messages on %d channels in %.2f s (%.0f per channel per second), %llu publish errors, "
+           "%llu well-formed draws redrawn\n",
+           (unsigned long long)sent, nch, wall, (double)sent / nch / wall, (unsigned long long)errors,
+           (unsigned long long)redrawn);
     lcm_destroy(lcm);
     return 0;
 }

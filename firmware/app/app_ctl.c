@@ -37,10 +37,10 @@ const char *app_fault_name(app_fault_t f)
     return "?";
 }
 
-/* libbarrett wam7w.conf joint-position PID (wam.md §5). */
+/* libbarrett wam7w.conf joint-position PID (wam.md §5), kd raised on joints 1-4. */
 static const double lb_kp[7] = {900, 2500, 600, 500, 50, 50, 8};
 static const double lb_ki[7] = {2.5, 5, 2, 0.5, 0.5, 0.5, 0.1};
-static const double lb_kd[7] = {10, 20, 5, 2, 0.5, 0.5, 0.05};
+static const double lb_kd[7] = {30, 40, 10, 4, 0.5, 0.5, 0.05}; /* joints 1-4: 3x, 2x, 2x, 2x wam7w.conf: the damping the scenarios proved (issue 15) */
 
 void app_params_default(app_params_t *p, const chain_model_t *m)
 {

@@ -28,8 +28,8 @@ void redundancy_params_default(redundancy_params_t *p)
     p->scheme = SCHEME_CLOSED_LOOP;
     p->fixed_joint = 3;
     p->task_dim = 6;
-    p->gain_pos_1_s = R(50.0);
-    p->gain_rot_1_s = R(50.0);
+    p->gain_pos_1_s = R(10.0);
+    p->gain_rot_1_s = R(10.0);
     p->error_clamp_m = R(0.01);
     p->error_clamp_rad = R(0.05);
     p->det_min = R(1e-5);
@@ -63,7 +63,7 @@ void redundancy_params_default(redundancy_params_t *p)
     p->escape_w_band = R(0.004);
     p->escape_gain = R(50.0);
     p->escape_fd_step_rad = R(0.01);
-    p->limit_velocity_frac = R(1.0);
+    p->limit_velocity_frac = R(0.9);
     p->limit_accel_frac = R(1.0);
     p->limit_position_margin_rad = R(0.02);
     p->n_regions = 0;

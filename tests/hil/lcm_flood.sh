@@ -34,6 +34,9 @@ for _ in $(seq 200); do grep -q "start-up done" "$out/armctl.log" 2>/dev/null &&
 t0=$(date +%s.%N)
 "$bin/lcm-flood" --lcm-url "$url" --rate "$rate" --seconds "$secs" > "$out/flood.log" 2>&1; frc=$?
 wait $ctl; crc=$?
+# the logger lags the flood: give it a second to drain its socket before it is stopped, or the run's
+# last messages still queued there are lost by the stop, not by the flood
+sleep 1
 kill -INT $logger; wait $logger; lrc=$?
 cat "$out/flood.log"
 [ $frc = 0 ] && [ $crc = 0 ] && [ $lrc = 0 ] &&
