@@ -63,7 +63,7 @@ void redundancy_params_default(redundancy_params_t *p)
     p->escape_w_band = R(0.004);
     p->escape_gain = R(50.0);
     p->escape_fd_step_rad = R(0.01);
-    p->limit_velocity_frac = R(0.9);
+    p->limit_velocity_frac = R(0.8);
     p->limit_accel_frac = R(1.0);
     p->limit_position_margin_rad = R(0.02);
     p->n_regions = 0;

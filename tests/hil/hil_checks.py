@@ -110,7 +110,7 @@ def inproc():
     out = os.path.join(BUILD, "hil-test", "inproc")
     hil(out, ["config/scenarios/lau_wai_line.ini:fast_closed", "config/scenarios/lau_wai_line.ini:fast_open",
               "config/scenarios/lau_wai_policies.ini", "config/scenarios/wam7_singular_approach.ini:fixed",
-              "config/scenarios/wam7_singular_approach.ini:hierarchy"],
+              "config/scenarios/wam7_singular_approach.ini:hierarchy", "config/scenarios/wam7_default_gains.ini"],
         ["--transport", "inproc", "--no-plots"])
     hil(out + "-slow", ["config/scenarios/lau_wai_line.ini:slow_closed"], ["--transport", "inproc", "--short",
                                                                           "--no-plots"])
@@ -149,6 +149,15 @@ def inproc():
           "|det J_sq| min %.4f vs %.4f, needed velocity %.2fx vs %.2fx" %
           (hi["min_det_square"], fx["min_det_square"], hi["max_unscaled_velocity_ratio"] or 0,
            fx["max_unscaled_velocity_ratio"] or 0))
+
+
+    dg = rep(out, "wam7_default_gains")
+    check("wam7 with the default controller and servo gains tracks four 0.5 m/s lines without a fault",
+          dg["status"] == "completed" and dg["goals_done"] == 4 and not dg["faults"] and dg["path_max_mm"] <= 5.0 and
+          dg["max_joint_velocity_ratio"] <= 1.0 and (dg["ground_truth_max_joint_velocity_ratio"] or 9) <= 1.0,
+          "status %s, goals done %s, faults %s, path max %.2f mm, velocity %.3f of the limit (true %.3f)" %
+          (dg["status"], dg["goals_done"], [f["text"] for f in dg["faults"]][:2], dg["path_max_mm"] or -1,
+           dg["max_joint_velocity_ratio"], dg["ground_truth_max_joint_velocity_ratio"] or -1))
 
 
 def hubo():
