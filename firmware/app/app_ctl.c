@@ -60,6 +60,7 @@ void app_params_default(app_params_t *p, const chain_model_t *m)
     p->goal_speed_min_m_s = 1e-4;
     p->goal_speed_max_m_s = 2.0;
     p->goal_duration_max_s = 3600.0;
+    p->admission_work_per_cycle = 150; /* make bench (goal_admission_*): ~55 us of work at most, verdicts in 9-22 cycles */
     p->gains.n = m->n_joints;
     for (int i = 0; i < m->n_joints; i++) {
         p->gains.kp[i] = r_from_double(lb_kp[i]);
@@ -277,90 +278,6 @@ frame_t app_frame_from_quat(const double p[3], const double q[4])
     return f;
 }
 
-/*
- * Is point target reachable within the joint limits (any configuration)? Position-only damped least
- * squares from seed (rad); on success seed is replaced by the solution, so a caller walking along a
- * line continues from the previous point (a solution far from the seed's branch is not searched).
- */
-static bool reachable(const chain_model_t *m, real_t *seed, const double target[3], uint32_t *iters)
-{
-    int n = m->n_joints;
-    double q[CHAIN_MAX_JOINTS];
-    for (int i = 0; i < n; i++) {
-        q[i] = r_to_double(seed[i]);
-    }
-    for (int it = 0; it < APP_REACH_IK_ITERATIONS; it++) {
-        (*iters)++;
-        real_t qr[CHAIN_MAX_JOINTS];
-        for (int i = 0; i < n; i++) {
-            qr[i] = r_from_double(q[i]);
-        }
-        kin_state_t ks;
-        if (kinematics_compute(m, qr, KIN_REF_TOOL, &ks) != KIN_OK) {
-            return false;
-        }
-        double e[3], en = 0;
-        for (int r = 0; r < 3; r++) {
-            e[r] = target[r] - r_to_double(ks.tool.p.x[r]);
-            en += e[r] * e[r];
-        }
-        if (en < 1e-10) {
-            for (int i = 0; i < n; i++) {
-                seed[i] = qr[i];
-            }
-            return true;
-        }
-        /* dq = Jᵀ(JJᵀ + λ²I)⁻¹e by a 3x3 Gauss elimination */
-        double A[3][4];
-        for (int r = 0; r < 3; r++) {
-            for (int c = 0; c < 3; c++) {
-                double s = 0;
-                for (int j = 0; j < n; j++) {
-                    s += r_to_double(ks.J.a[r][j]) * r_to_double(ks.J.a[c][j]);
-                }
-                A[r][c] = s + (r == c ? 1e-4 : 0);
-            }
-            A[r][3] = e[r];
-        }
-        for (int c = 0; c < 3; c++) {
-            int piv = c;
-            for (int r = c + 1; r < 3; r++) {
-                if (fabs(A[r][c]) > fabs(A[piv][c])) {
-                    piv = r;
-                }
-            }
-            for (int k = 0; k < 4; k++) {
-                double t = A[c][k];
-                A[c][k] = A[piv][k];
-                A[piv][k] = t;
-            }
-            for (int r = 0; r < 3; r++) {
-                if (r != c) {
-                    double f = A[r][c] / A[c][c];
-                    for (int k = c; k < 4; k++) {
-                        A[r][k] -= f * A[c][k];
-                    }
-                }
-            }
-        }
-        double y[3] = {A[0][3] / A[0][0], A[1][3] / A[1][1], A[2][3] / A[2][2]};
-        double smax = 0, dq[CHAIN_MAX_JOINTS];
-        for (int j = 0; j < n; j++) {
-            dq[j] = 0;
-            for (int r = 0; r < 3; r++) {
-                dq[j] += r_to_double(ks.J.a[r][j]) * y[r];
-            }
-            smax = fmax(smax, fabs(dq[j]));
-        }
-        double sc = smax > 0.2 ? 0.2 / smax : 1.0;
-        for (int j = 0; j < n; j++) {
-            q[j] += sc * dq[j];
-            q[j] = fmin(fmax(q[j], r_to_double(m->joint[j].q_min_rad)), r_to_double(m->joint[j].q_max_rad));
-        }
-    }
-    return false;
-}
-
 /* The goal's own copy of the redundancy parameters: scheme, fixed joint and forced policies. */
 static void goal_params(const app_ctl_t *a, const app_goal_t *g, redundancy_params_t *gp)
 {
@@ -420,6 +337,11 @@ static void goal_params(const app_ctl_t *a, const app_goal_t *g, redundancy_para
     }
 }
 
+static int start_goal(app_ctl_t *a, const app_goal_t *g, char *reason, size_t len);
+static int admission_begin(app_ctl_t *a, const app_goal_t *g, char *reason, size_t len);
+static int admission_run(app_ctl_t *a, uint32_t budget, char *reason, size_t len);
+static int prepare_line(app_ctl_t *a, const app_goal_t *g, char *reason, size_t len);
+
 static int refuse(app_ctl_t *a, const app_goal_t *g, char *reason, size_t len, const char *why)
 {
     snprintf(reason, len, "goal %d refused: %s", (int)g->goal_id, why);
@@ -437,6 +359,7 @@ static int refuse(app_ctl_t *a, const app_goal_t *g, char *reason, size_t len, c
 }
 
 static void cancel_queue(app_ctl_t *a, const char *by);
+static void cancel_admission(app_ctl_t *a, const char *by);
 
 int app_ctl_move_joints(app_ctl_t *a, const real_t *q, const char *what, const char *src)
 {
@@ -461,6 +384,7 @@ int app_ctl_move_joints(app_ctl_t *a, const real_t *q, const char *what, const c
     a->moving = false;
     a->settling = false;
     cancel_queue(a, what);
+    cancel_admission(a, what);
     a->home_t_s = 0;
     return 0;
 }
@@ -487,71 +411,17 @@ static void next_start(const app_ctl_t *a, double p[3])
     }
 }
 
-/*
- * Is the whole line p0 -> target (m, base frame) in reach within the joint limits? Every
- * APP_REACH_STEP_M along it is solved by reachable(), walking the seed from the set-point. The
- * work is bounded for any finite input: the reach sphere and the line length are checked before
- * the step count is formed. false with the reason in why.
- */
-static bool line_in_reach(app_ctl_t *a, const double p0[3], const double target[3], char *why, size_t len)
+/* Ends the admission under way (if any) as refused, naming who cancelled it (by). */
+static void cancel_admission(app_ctl_t *a, const char *by)
 {
-    /* Bounded before any loop: nothing beyond the chain's reach sphere (an upper bound: every
-     * link's length plus the tool's, around the base origin) gets to the point-by-point check, and
-     * the step count is formed only from a length that fits it (no overflow for any finite goal). */
-    double reach = app_reach_radius_m(a->m), dist = 0;
-    for (int i = 0; i < 3; i++) {
-        double d = target[i] - r_to_double(a->m->base.p.x[i]);
-        dist += d * d;
+    if (!a->admitting) {
+        return;
     }
-    dist = sqrt(dist);
-    if (!(dist <= reach)) {
-        snprintf(why, len, "target is %.3g m from the base, beyond the arm's reach of %.3f m: out of reach",
-                 dist, reach);
-        return false;
-    }
-    double len_m = sqrt((target[0] - p0[0]) * (target[0] - p0[0]) +
-                        (target[1] - p0[1]) * (target[1] - p0[1]) +
-                        (target[2] - p0[2]) * (target[2] - p0[2]));
-    if (!(len_m <= APP_REACH_MAX_STEPS * APP_REACH_STEP_M)) {
-        snprintf(why, len, "line of %.3g m is out of the workspace", len_m);
-        return false;
-    }
-    int steps = (int)(len_m / APP_REACH_STEP_M) + 1;
-    uint32_t *iters = &a->met.admission_ik_iterations_last;
-    real_t seed[CHAIN_MAX_JOINTS];
-    memcpy(seed, a->q_sp, sizeof seed);
-    for (int s = 0; s <= steps; s++) {
-        double t = (double)s / steps, pt[3];
-        for (int i = 0; i < 3; i++) {
-            pt[i] = p0[i] + t * (target[i] - p0[i]);
-        }
-        bool ok = reachable(a->m, seed, pt, iters);
-        if (!ok) {
-            /* a seed at a singularity (the folded home pose: elbow at pi, joints on their limits)
-             * gives the Newton steps no direction: retry from a seed pulled towards mid-range */
-            static const double pull[3] = {0.2, 0.6, 1.0};
-            for (int tr = 0; tr < 3 && !ok; tr++) {
-                real_t alt[CHAIN_MAX_JOINTS];
-                for (int i = 0; i < a->n; i++) {
-                    real_t mid = r_mul(R(0.5), r_add(a->m->joint[i].q_min_rad, a->m->joint[i].q_max_rad));
-                    alt[i] = r_add(seed[i], r_mul(r_from_double(pull[tr]), r_sub(mid, seed[i])));
-                }
-                ok = reachable(a->m, alt, pt, iters);
-                if (ok) {
-                    memcpy(seed, alt, sizeof seed);
-                }
-            }
-        }
-        if (!ok) {
-            snprintf(why, len, "point (%.3f, %.3f, %.3f) m of the line is out of reach", pt[0], pt[1],
-                     pt[2]);
-            return false;
-        }
-    }
-    return true;
+    a->admitting = false;
+    char why[APP_REASON_LEN], reason[APP_REASON_LEN];
+    snprintf(why, sizeof why, "admission cancelled by %.120s", by);
+    (void)refuse(a, &a->adm_goal, reason, sizeof reason, why);
 }
-
-static int start_goal(app_ctl_t *a, const app_goal_t *g, char *reason, size_t len);
 
 /* Drops every queued goal, recording their ids and who cancelled them (by) as an info fault. */
 static void cancel_queue(app_ctl_t *a, const char *by)
@@ -579,7 +449,8 @@ static int hold_now(app_ctl_t *a, const app_goal_t *g, char *reason, size_t len)
     char why[APP_REASON_LEN];
     snprintf(why, sizeof why, "hold (goal %d)", (int)g->goal_id);
     cancel_queue(a, why);
-    bool was_moving = a->moving || a->homing;
+    bool was_moving = a->moving || a->homing || a->admitting;
+    cancel_admission(a, "a hold");
     a->moving = false;
     a->homing = false;
     a->settling = false;
@@ -594,10 +465,9 @@ static int hold_now(app_ctl_t *a, const app_goal_t *g, char *reason, size_t len)
     return 0;
 }
 
-int app_ctl_submit_goal(app_ctl_t *a, const app_goal_t *g, char *reason, size_t len)
+int app_ctl_post_goal(app_ctl_t *a, const app_goal_t *g, char *reason, size_t len)
 {
     char why[APP_REASON_LEN];
-    a->met.admission_ik_iterations_last = 0;
     if (!finite3(g->target_m) || (g->has_start && !finite3(g->start_m)) || !isfinite(g->speed_m_s) ||
         !isfinite(g->sine_amplitude_rad) || !isfinite(g->sine_period_s)) {
         return refuse(a, g, reason, len, "a number is NaN or infinite");
@@ -665,72 +535,141 @@ int app_ctl_submit_goal(app_ctl_t *a, const app_goal_t *g, char *reason, size_t 
             memcpy(p0, g->start_m, sizeof p0);
         }
     }
-    if (a->moving) {
+    /* Bounded before any IK: nothing beyond the chain's reach sphere (an upper bound: every link's
+     * length plus the tool's, around the base origin) and no line over APP_REACH_MAX_STEPS steps is
+     * admitted, so an admission's work is bounded for any finite goal. */
+    double reach = app_reach_radius_m(a->m), dist = 0, len_m = 0;
+    for (int i = 0; i < 3; i++) {
+        double d = g->target_m[i] - r_to_double(a->m->base.p.x[i]);
+        dist += d * d;
+        len_m += (g->target_m[i] - p0[i]) * (g->target_m[i] - p0[i]);
+    }
+    dist = sqrt(dist);
+    len_m = sqrt(len_m);
+    if (!(dist <= reach)) {
+        snprintf(why, sizeof why, "target is %.3g m from the base, beyond the arm's reach of %.3f m: out of reach",
+                 dist, reach);
+        return refuse(a, g, reason, len, why);
+    }
+    if (!(len_m <= APP_REACH_MAX_STEPS * APP_REACH_STEP_M)) {
+        snprintf(why, sizeof why, "line of %.3g m is out of the workspace", len_m);
+        return refuse(a, g, reason, len, why);
+    }
+    if (a->moving || a->admitting) {
         if (a->queue_n >= APP_GOAL_QUEUE) {
             return refuse(a, g, reason, len, "goal queue full");
         }
-        /* checked now from where the line will start, and again when it starts (start_goal): the
-         * running line may end short of its target */
-        if (!line_in_reach(a, p0, g->target_m, why, sizeof why)) {
-            return refuse(a, g, reason, len, why);
-        }
+        /* admitted (reach, limits) when it is next, from where the arm then really is */
         a->queue[a->queue_n++] = *g;
         snprintf(reason, len, "goal %d queued", (int)g->goal_id);
         return 0;
     }
-    return start_goal(a, g, reason, len);
+    return admission_begin(a, g, reason, len);
+}
+
+int app_ctl_submit_goal(app_ctl_t *a, const app_goal_t *g, char *reason, size_t len)
+{
+    int r = app_ctl_post_goal(a, g, reason, len);
+    if (r != 0 || !a->admitting || a->adm_goal.goal_id != g->goal_id) {
+        return r;
+    }
+    for (;;) {
+        int k = admission_run(a, UINT32_MAX, reason, len);
+        if (k != 1) {
+            return k;
+        }
+    }
+}
+
+/* The admission's stages: reach, then (policy fixed) the joint path's limits, then the motion. */
+enum { ADM_STAGE_REACH = 0, ADM_STAGE_LIMITS = 1 };
+
+static int admission_begin(app_ctl_t *a, const app_goal_t *g, char *reason, size_t len)
+{
+    frame_t from;
+    if (kinematics_fk(a->m, a->q_sp, &from) != KIN_OK) {
+        return refuse(a, g, reason, len, "kinematics of the set-point failed");
+    }
+    vec3_t p1 = vec3_make(r_from_double(g->target_m[0]), r_from_double(g->target_m[1]), r_from_double(g->target_m[2]));
+    admission_reach_begin(&a->adm, a->m, a->q_sp, from.p, p1, R(APP_REACH_STEP_M), R(1e-5));
+    if (a->adm.status == ADM_BAD_INPUT) {
+        return refuse(a, g, reason, len, "the line is out of the workspace");
+    }
+    a->admitting = true;
+    a->adm_goal = *g;
+    a->adm_stage = ADM_STAGE_REACH;
+    a->adm_cycles = 0;
+    a->met.admission_ik_iterations_last = 0;
+    snprintf(reason, len, "goal %d admitting", (int)g->goal_id);
+    return 0;
+}
+
+/* The next queued goal, if any and nothing moves, starts its admission (a refusal is recorded). */
+static void admit_next(app_ctl_t *a)
+{
+    while (!a->admitting && !a->moving && a->queue_n > 0) {
+        app_goal_t g = a->queue[0];
+        memmove(a->queue, a->queue + 1, sizeof(app_goal_t) * (size_t)(a->queue_n - 1));
+        a->queue_n--;
+        char reason[APP_REASON_LEN];
+        (void)admission_begin(a, &g, reason, sizeof reason);
+    }
 }
 
 /*
- * Policy fixed holds the fixed joint, so the line's joint path is the IK with that joint held
- * (redundancy_solve_pose), continued from the set-point along a->traj (LIMIT_SAMPLES samples in
- * time). The resolution's path scaling stops a joint limit_position_margin_rad inside its limit, so
- * a path that leaves [q_min + margin, q_max − margin] (or, for a joint starting inside that band,
- * moves further out) would stall there short of the target: false, with the joint and the point in
- * why. A sample Newton cannot reach (singular) ends the prediction: the runtime checks take over.
+ * Runs the admission for at most budget units of work. 1: not done yet; 0: admitted and the
+ * motion started; -1: refused (recorded, nothing moved).
  */
-#define LIMIT_SAMPLES 200
-static bool line_clears_limits(const app_ctl_t *a, const redundancy_params_t *gp, char *why, size_t len)
+static int admission_run(app_ctl_t *a, uint32_t budget, char *reason, size_t len)
 {
-    const chain_model_t *m = a->m;
-    if (m->n_joints != gp->task_dim + 1) {
-        return true;
+    const app_goal_t *g = &a->adm_goal;
+    char why[APP_REASON_LEN];
+    admission_status_t st = admission_step(&a->adm, a->m, &a->traj, budget);
+    a->met.admission_ik_iterations_last = a->adm.work;
+    if (st == ADM_PENDING) {
+        return 1;
     }
-    double margin = r_to_double(gp->limit_position_margin_rad);
-    double lo[CHAIN_MAX_JOINTS], hi[CHAIN_MAX_JOINTS];
-    real_t q[CHAIN_MAX_JOINTS];
-    for (int i = 0; i < a->n; i++) {
-        double q0 = r_to_double(a->q_sp[i]);
-        lo[i] = fmin(r_to_double(m->joint[i].q_min_rad) + margin, q0) - 1e-3; /* 1e-3: Newton's noise */
-        hi[i] = fmax(r_to_double(m->joint[i].q_max_rad) - margin, q0) + 1e-3;
-        q[i] = a->q_sp[i];
+    a->admitting = false;
+    if (st == ADM_OUT_OF_REACH) {
+        snprintf(why, sizeof why, "point (%.3f, %.3f, %.3f) m of the line is out of reach",
+                 r_to_double(a->adm.fail_point.x[0]), r_to_double(a->adm.fail_point.x[1]),
+                 r_to_double(a->adm.fail_point.x[2]));
+    } else if (st == ADM_LIMIT) {
+        const chain_joint_t *j = &a->m->joint[a->adm.fail_joint - 1];
+        snprintf(why, sizeof why,
+                 "joint %d would run into its %s limit %.3f rad (margin %.3f) at (%.3f, %.3f, %.3f) m of the line, "
+                 "joint %d held",
+                 a->adm.fail_joint, a->adm.fail_upper ? "upper" : "lower",
+                 r_to_double(a->adm.fail_upper ? j->q_max_rad : j->q_min_rad),
+                 r_to_double(a->adm_gp.limit_position_margin_rad), r_to_double(a->adm.fail_point.x[0]),
+                 r_to_double(a->adm.fail_point.x[1]), r_to_double(a->adm.fail_point.x[2]), a->adm_gp.fixed_joint);
+    } else if (st != ADM_OK) {
+        snprintf(why, sizeof why, "admission failed (bad input)");
     }
-    real_t dur = traj_duration(&a->traj);
-    for (int k = 1; k <= LIMIT_SAMPLES; k++) {
-        traj_sample_t smp;
-        if (traj_sample(&a->traj, r_mul(dur, r_from_double((double)k / LIMIT_SAMPLES)), &smp) != TRAJ_OK ||
-            redundancy_solve_pose(m, gp->task_dim, gp->fixed_joint, &smp.pose, q, 20, R(1e-5), R(1e-4), q) !=
-                RED_OK) {
-            return true;
+    if (st != ADM_OK) {
+        int r = refuse(a, g, reason, len, why);
+        admit_next(a);
+        return r;
+    }
+    if (a->adm_stage == ADM_STAGE_REACH) {
+        int r = prepare_line(a, g, reason, len);
+        if (r != 0) {
+            admit_next(a);
+            return r;
         }
-        for (int i = 0; i < a->n; i++) {
-            double qi = r_to_double(q[i]);
-            if (qi < lo[i] || qi > hi[i]) {
-                bool up = qi > hi[i];
-                snprintf(why, len, "joint %d would run into its %s limit %.3f rad (margin %.3f) at (%.3f, %.3f, %.3f) m of "
-                         "the line, joint %d held",
-                         i + 1, up ? "upper" : "lower",
-                         r_to_double(up ? m->joint[i].q_max_rad : m->joint[i].q_min_rad), margin,
-                         r_to_double(smp.pose.p.x[0]), r_to_double(smp.pose.p.x[1]), r_to_double(smp.pose.p.x[2]),
-                         gp->fixed_joint);
-                return false;
-            }
+        if (g->policy == APP_POLICY_FIXED && a->adm_gp.task_dim + 1 == a->n) {
+            admission_limits_begin(&a->adm, a->m, a->q_sp, a->adm_gp.fixed_joint, a->adm_gp.task_dim,
+                                   a->adm_gp.limit_position_margin_rad, APP_LIMIT_SAMPLES);
+            a->adm_stage = ADM_STAGE_LIMITS;
+            a->admitting = true;
+            return 1;
         }
     }
-    return true;
+    return start_goal(a, g, reason, len);
 }
 
-static int start_goal(app_ctl_t *a, const app_goal_t *g, char *reason, size_t len)
+/* The goal's parameters and trajectory from the current set-point (a->adm_gp, a->traj). */
+static int prepare_line(app_ctl_t *a, const app_goal_t *g, char *reason, size_t len)
 {
     frame_t from;
     if (kinematics_fk(a->m, a->q_sp, &from) != KIN_OK) {
@@ -741,59 +680,52 @@ static int start_goal(app_ctl_t *a, const app_goal_t *g, char *reason, size_t le
     if (redundancy_params_check(a->m, &gp) != RED_OK) {
         return refuse(a, g, reason, len, "controller parameters do not fit the goal (fixed joint?)");
     }
-    if (!g->hold) {
-        char rwhy[APP_REASON_LEN];
-        double p0[3];
-        for (int i = 0; i < 3; i++) {
-            p0[i] = r_to_double(from.p.x[i]);
-        }
-        if (!line_in_reach(a, p0, g->target_m, rwhy, sizeof rwhy)) {
-            return refuse(a, g, reason, len, rwhy);
-        }
-    }
     frame_t to = from;
     bool position_only = gp.task_dim < 6;
-    traj_error_t te;
-    if (g->hold) {
-        te = traj_hold(&a->traj, &from, R_ZERO);
-    } else {
-        if (g->has_orientation) {
-            to = app_frame_from_quat(g->target_m, g->target_quat_wxyz);
-        }
-        for (int i = 0; i < 3; i++) {
-            to.p.x[i] = r_from_double(g->target_m[i]);
-        }
-        te = traj_line(&a->traj, &from, &to, r_from_double(g->speed_m_s), r_from_double(a->p.line_accel_m_s2),
-                       r_from_double(a->p.line_angular_speed_rad_s), r_from_double(a->p.line_angular_accel_rad_s2),
-                       position_only);
+    if (g->has_orientation) {
+        to = app_frame_from_quat(g->target_m, g->target_quat_wxyz);
     }
+    for (int i = 0; i < 3; i++) {
+        to.p.x[i] = r_from_double(g->target_m[i]);
+    }
+    traj_error_t te = traj_line(&a->traj, &from, &to, r_from_double(g->speed_m_s), r_from_double(a->p.line_accel_m_s2),
+                                r_from_double(a->p.line_angular_speed_rad_s),
+                                r_from_double(a->p.line_angular_accel_rad_s2), position_only);
     if (te != TRAJ_OK) {
         char why[96];
         snprintf(why, sizeof why, "no trajectory: %s", traj_strerror(te));
         return refuse(a, g, reason, len, why);
     }
-    char why[APP_REASON_LEN];
     double dur_s = r_to_double(traj_duration(&a->traj));
     if (!(dur_s >= 0 && dur_s <= a->p.goal_duration_max_s)) {
+        char why[APP_REASON_LEN];
         snprintf(why, sizeof why, "the line would take %.3g s, over the %.0f s a goal may take", dur_s,
                  a->p.goal_duration_max_s);
         return refuse(a, g, reason, len, why);
     }
-    if (!g->hold && g->policy == APP_POLICY_FIXED && !line_clears_limits(a, &gp, why, sizeof why)) {
-        return refuse(a, g, reason, len, why);
-    }
+    a->adm_gp = gp;
+    a->adm_from = from;
+    return 0;
+}
+
+/* Starts the admitted line (a->adm_gp, a->traj, a->adm_from). */
+static int start_goal(app_ctl_t *a, const app_goal_t *g, char *reason, size_t len)
+{
+    char why[APP_REASON_LEN];
+    const frame_t *from = &a->adm_from;
     snprintf(why, sizeof why, "goal %d accepted: line at %.4g m/s, %s loop, policy %d, fixed joint %d",
-             (int)g->goal_id, g->speed_m_s, g->loop == APP_LOOP_OPEN ? "open" : "closed", g->policy, gp.fixed_joint);
+             (int)g->goal_id, g->speed_m_s, g->loop == APP_LOOP_OPEN ? "open" : "closed", g->policy,
+             a->adm_gp.fixed_joint);
     if (a->sup.state == SUP_HOLD) {
         if (app_ctl_event(a, SUP_EV_GOAL, APP_FAULT_NONE, why) != 0) {
             return refuse(a, g, reason, len, "the state machine refused the goal");
         }
     }
-    a->gp = gp;
+    a->gp = a->adm_gp;
     a->goal = *g;
     for (int i = 0; i < 3; i++) {
-        a->line_p0[i] = r_to_double(from.p.x[i]);
-        a->line_p1[i] = g->hold ? a->line_p0[i] : g->target_m[i];
+        a->line_p0[i] = r_to_double(from->p.x[i]);
+        a->line_p1[i] = g->target_m[i];
     }
     redundancy_reset(&a->rst, a->m, a->q_sp);
     a->moving = true;
@@ -815,7 +747,7 @@ void app_ctl_set_proximities(app_ctl_t *a, const proximity_t *p, int n)
 
 bool app_ctl_idle_motion(const app_ctl_t *a)
 {
-    return !a->moving && !a->homing && a->queue_n == 0;
+    return !a->moving && !a->homing && !a->admitting && a->queue_n == 0;
 }
 
 static void goal_done(app_ctl_t *a)
@@ -824,18 +756,10 @@ static void goal_done(app_ctl_t *a)
     a->moving = false;
     memcpy(a->q_hold, a->q_sp, sizeof a->q_hold);
     memset(a->qd_sp, 0, sizeof a->qd_sp);
-    if (a->queue_n > 0) {
-        app_goal_t g = a->queue[0];
-        memmove(a->queue, a->queue + 1, sizeof(app_goal_t) * (size_t)(a->queue_n - 1));
-        a->queue_n--;
-        char reason[APP_REASON_LEN];
-        if (start_goal(a, &g, reason, sizeof reason) == 0) {
-            return;
-        }
-    }
     char why[APP_REASON_LEN];
     snprintf(why, sizeof why, "goal %d done", (int)a->goal.goal_id);
     app_ctl_event(a, SUP_EV_GOAL_DONE, APP_FAULT_NONE, why);
+    admit_next(a);
 }
 
 static void update_metrics(app_ctl_t *a, bool active)
@@ -988,6 +912,21 @@ void app_ctl_cycle(app_ctl_t *a, const real_t *q_meas, bool link_ok, app_cycle_o
                 app_ctl_event(a, SUP_EV_FAULT, APP_FAULT_VELOCITY, why);
                 break;
             }
+        }
+    }
+
+    /* a goal's admission: its share of the cycle, then the verdict when it is ready */
+    if (a->admitting) {
+        if (a->sup.state != SUP_HOLD && a->sup.state != SUP_ACTIVE) {
+            snprintf(why, sizeof why, "state %s", supervisor_state_name(a->sup.state));
+            cancel_admission(a, why);
+            cancel_queue(a, why);
+        } else {
+            a->adm_cycles++;
+            a->met.admission_cycles_max = a->adm_cycles > a->met.admission_cycles_max ? a->adm_cycles
+                                                                                      : a->met.admission_cycles_max;
+            char reason[APP_REASON_LEN];
+            (void)admission_run(a, a->p.admission_work_per_cycle, reason, sizeof reason);
         }
     }
 

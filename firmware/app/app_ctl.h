@@ -20,6 +20,7 @@
 
 #include "chain.h"
 #include "filter.h"
+#include "goal_admission.h"
 #include "kinematics.h"
 #include "redundancy.h"
 #include "servo.h"
@@ -65,6 +66,7 @@ typedef struct {
     double goal_speed_min_m_s;    /* a line's speed must be in [min, max] (m/s) ... */
     double goal_speed_max_m_s;
     double goal_duration_max_s;   /* ... and its planned duration at most this (s) */
+    uint32_t admission_work_per_cycle; /* IK iterations a cycle spends admitting a goal (goal_admission.h) */
     servo_gains_t gains;
     redundancy_params_t rp;       /* the controller config (redundancy resolution) */
 } app_params_t;
@@ -112,10 +114,8 @@ typedef enum { APP_CMD_ENABLE = 1, APP_CMD_IDLE = 2, APP_CMD_HOME = 3, APP_CMD_E
  * steps: a longer line (over 10 m) is refused before any IK is run. */
 #define APP_REACH_STEP_M 0.02
 #define APP_REACH_MAX_STEPS 500
-/* Each point: up to APP_REACH_IK_ITERATIONS damped-least-squares steps from 4 seeds. A goal is
- * checked at most twice (when submitted behind a running line, and when it starts). */
-#define APP_REACH_IK_ITERATIONS 300
-#define APP_ADMISSION_IK_ITERATIONS_MAX (2u * (APP_REACH_MAX_STEPS + 2u) * 4u * APP_REACH_IK_ITERATIONS)
+/* Samples in time of a policy-fixed line's joint path checked against the limits. */
+#define APP_LIMIT_SAMPLES 200
 
 /** One supervisor transition with its reason (drained by the app to publish). */
 typedef struct {
@@ -160,7 +160,8 @@ typedef struct {
     uint64_t border_cycles;
     uint64_t goals_done, goals_refused, goals_aborted;
     uint64_t goals_cancelled;        /* queued goals dropped by a hold or a joint move */
-    uint32_t admission_ik_iterations_last; /* IK steps the last app_ctl_submit_goal ran (its work) */
+    uint32_t admission_ik_iterations_last; /* work of the last admission (IK iterations, goal_admission.h) */
+    uint32_t admission_cycles_max;   /* the most cycles one admission took */
     uint64_t faults;
     uint64_t solver_stops;
     double torque_max_ratio;         /* max_i |τ_i|/τmax_i */
@@ -202,6 +203,15 @@ typedef struct {
     double home_t_s;
     app_goal_t queue[APP_GOAL_QUEUE];
     int queue_n;
+
+    /* the goal being admitted (reach, limits), a few work units a cycle */
+    bool admitting;
+    app_goal_t adm_goal;
+    goal_admission_t adm;
+    int adm_stage;
+    uint32_t adm_cycles;
+    redundancy_params_t adm_gp;
+    frame_t adm_from;
 
     /* last cycle */
     real_t q[CHAIN_MAX_JOINTS];
@@ -265,14 +275,24 @@ int app_ctl_command(app_ctl_t *a, app_cmd_t cmd, const char *source);
 int app_ctl_move_joints(app_ctl_t *a, const real_t *q, const char *what, const char *src);
 
 /**
- * Checks a goal (finite numbers, reachable with the joint limits, above the
- * workspace floor, a line's start at the current set-point, known policy)
- * and queues it (runs at once when holding). When a line starts under
- * policy fixed, its joint path (the IK with the fixed joint held) must stay
- * limit_position_margin_rad inside every joint limit, else it is refused
- * naming the joint (a queued goal is refused when it would start). A
- * refused goal is recorded with its reason and moves nothing. Returns 0 if
- * accepted, -1 if refused.
+ * Takes a goal without blocking the cycle. Refused at once (recorded with its reason, nothing
+ * moves): NaN/inf, a non-unit quaternion, a speed outside [goal_speed_min_m_s,
+ * goal_speed_max_m_s], an unknown policy or fixed joint, a state that takes no goals, homing, a
+ * target under the workspace floor or beyond app_reach_radius_m(), a line start off the current
+ * set-point, a line over APP_REACH_MAX_STEPS · APP_REACH_STEP_M. A hold acts at once (the motion
+ * stops in this cycle's set-point, queued goals and a running admission are cancelled). Otherwise
+ * the goal is queued behind what runs or is admitted (admission_ik_iterations_last, the reach of
+ * every point of the line and, under policy fixed, its joint path against the limits, see
+ * goal_admission.h), which the next cycles run admission_work_per_cycle at a time; the verdict is
+ * recorded when ready (accepted: a transition to ACTIVE; refused: a goal_refused fault with the
+ * reason). Returns 0 if taken (admitting or queued), -1 if refused now.
+ */
+int app_ctl_post_goal(app_ctl_t *a, const app_goal_t *g, char *reason, size_t len);
+
+/**
+ * app_ctl_post_goal, then the admission run to its end at once (unbounded work in this call: for
+ * tests and for callers outside the control cycle). Returns 0 if accepted (started or queued),
+ * -1 if refused, with the reason.
  */
 int app_ctl_submit_goal(app_ctl_t *a, const app_goal_t *g, char *reason, size_t len);
 

@@ -671,7 +671,8 @@ static struct {
     int64_t link_first_miss_cycle; /* first cycle of the run of missed replies that led to the fault */
     int64_t safe_cycle;            /* cycle the pucks were commanded IDLE (torques zero) */
     int64_t refused_goal_cycle;    /* cycle the injected goal was refused */
-} g_fi = {-1, -1, 0, -1, -1, -1};
+    int32_t injected_goal_id;      /* the injected goal's id (its refusal may come cycles later) */
+} g_fi = {-1, -1, 0, -1, -1, -1, -1};
 
 static const lcm_link_t *g_summary_link; /* for the summary's LCM counters */
 
@@ -748,9 +749,8 @@ static void handle_goal(telem_t *T, app_ctl_t *app, const armlcm_cartesian_goal_
         post_traj(T, app, ARMLCM_TRAJECTORY_STATUS_T_STATE_REJECTED, g.goal_id, why);
         app->met.goals_refused++;
         *refused = true;
-    } else if (app_ctl_submit_goal(app, &g, why, sizeof why) != 0) {
-        post_traj(T, app, ARMLCM_TRAJECTORY_STATUS_T_STATE_REJECTED, g.goal_id, why);
-        *refused = true;
+    } else if (app_ctl_post_goal(app, &g, why, sizeof why) != 0) {
+        *refused = true; /* recorded as a goal_refused fault: published with its REJECTED status */
     }
 }
 
@@ -1311,12 +1311,8 @@ int main(int argc, char **argv)
                     app_goal_t g;
                     char why[APP_REASON_LEN];
                     goal_from_scenario(&scn.goal[n_sched], n_sched + 1, &g);
-                    if (app_ctl_submit_goal(&app, &g, why, sizeof why) != 0) {
-                        if (!A.quiet) {
-                            fprintf(stderr, "armctl: %s\n", why);
-                        }
-                        post_traj(&T, &app, ARMLCM_TRAJECTORY_STATUS_T_STATE_REJECTED, g.goal_id, why);
-                    }
+                    /* admitted over the next cycles; a refusal arrives as a goal_refused fault */
+                    (void)app_ctl_post_goal(&app, &g, why, sizeof why);
                 }
             }
 
@@ -1332,6 +1328,7 @@ int main(int argc, char **argv)
                     bool refused;
                     bad_goal(CF.goal, &app, &bg);
                     handle_goal(&T, &app, &bg, &refused);
+                    g_fi.injected_goal_id = bg.goal_id;
                     if (refused) {
                         g_fi.refused_goal_cycle = this_cycle;
                     }
@@ -1390,8 +1387,16 @@ int main(int argc, char **argv)
 
             /* telemetry (never blocks: full queues drop and count) */
             for (int k = 0; k < app.faults_n; k++) {
-                post_fault(&T, &app, &app.faults[k]);
-                log_fault(&app, &app.faults[k]);
+                const app_fault_event_t *fe = &app.faults[k];
+                post_fault(&T, &app, fe);
+                log_fault(&app, fe);
+                if (fe->code == APP_FAULT_GOAL_REFUSED) {
+                    /* every refusal, at once or when its admission ends, gets its goal's REJECTED status */
+                    post_traj(&T, &app, ARMLCM_TRAJECTORY_STATUS_T_STATE_REJECTED, fe->goal_id, fe->text);
+                    if (fe->goal_id == g_fi.injected_goal_id && g_fi.refused_goal_cycle < 0) {
+                        g_fi.refused_goal_cycle = (int64_t)app.cycle;
+                    }
+                }
                 if (!A.quiet) {
                     fprintf(stderr, "armctl: [%s] %s\n", app_fault_name(app.faults[k].code), app.faults[k].text);
                 }

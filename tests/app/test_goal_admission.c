@@ -207,6 +207,65 @@ static void test_hold_not_queued(void **state)
     assert_int_equal(fx.a.sup.state, SUP_HOLD);
 }
 
+/* Issue 16: admission runs in slices of the cycle. A posted goal does not move the arm until it is
+ * admitted, no cycle spends more than its work budget (a limit sample is not split: 19 over at
+ * most), the verdict is the one the unbounded admission gives, and a hold cancels an admission. */
+static void test_admission_in_slices(void **state)
+{
+    (void)state;
+    setup_scenario("config/scenarios/wam7_singular_approach.ini");
+    double p[3];
+    tool_now(p);
+    char why[APP_REASON_LEN];
+    fx.a.p.admission_work_per_cycle = 10;
+    app_goal_t g = goal_to(30, p[0], p[1] + 0.2, p[2] - 0.1, 0.1);
+    g.policy = APP_POLICY_FIXED;
+    assert_int_equal(app_ctl_post_goal(&fx.a, &g, why, sizeof why), 0);
+    assert_true(fx.a.admitting);
+    assert_false(app_ctl_idle_motion(&fx.a));
+    real_t q_before[CHAIN_MAX_JOINTS];
+    memcpy(q_before, fx.a.q_sp, sizeof q_before);
+    int cycles = 0;
+    uint32_t last = 0;
+    while (fx.a.admitting && cycles < 100000) {
+        step1();
+        cycles++;
+        uint32_t used = fx.a.met.admission_ik_iterations_last - last;
+        last = fx.a.met.admission_ik_iterations_last;
+        if (used > 10 + ADMISSION_LIMIT_ITERATIONS - 1) {
+            fail_msg("cycle %d spent %u work units, budget 10", cycles, (unsigned)used);
+        }
+        if (fx.a.admitting) {
+            for (int i = 0; i < fx.m.n_joints; i++) {
+                assert_near(r_to_double(fx.a.q_sp[i]), r_to_double(q_before[i]), 0.0);
+            }
+        }
+    }
+    assert_true(cycles > 3);
+    uint32_t sliced_work = fx.a.met.admission_ik_iterations_last;
+    bool sliced_moving = fx.a.moving;
+    /* the same goal admitted at once gives the same verdict after the same work */
+    setup_scenario("config/scenarios/wam7_singular_approach.ini");
+    int r = app_ctl_submit_goal(&fx.a, &g, why, sizeof why);
+    assert_int_equal(r == 0, sliced_moving);
+    assert_int_equal(fx.a.met.admission_ik_iterations_last, sliced_work);
+    /* a hold during an admission cancels it, recorded */
+    setup_scenario("config/scenarios/wam7_singular_approach.ini");
+    fx.a.p.admission_work_per_cycle = 10;
+    assert_int_equal(app_ctl_post_goal(&fx.a, &g, why, sizeof why), 0);
+    step1();
+    uint64_t refused = fx.a.met.goals_refused;
+    app_goal_t h = hold_goal(31);
+    assert_int_equal(app_ctl_submit_goal(&fx.a, &h, why, sizeof why), 0);
+    assert_false(fx.a.admitting);
+    assert_int_equal(fx.a.met.goals_refused, refused + 1);
+    for (int k = 0; k < 50; k++) {
+        step1();
+    }
+    assert_false(fx.a.moving);
+    assert_int_equal(fx.a.sup.state, SUP_HOLD);
+}
+
 /* An independent position IK (damped least squares, several seeds): is p reachable within the limits? */
 static bool ik_reachable(const real_t *q_start, const double p[3])
 {
@@ -218,7 +277,7 @@ static bool ik_reachable(const real_t *q_start, const double p[3])
             double f = seed == 0 ? -1 : (double)((seed * 7 + i * 3) % 11) / 10.0;
             q[i] = f < 0 ? r_to_double(q_start[i]) : lo + f * (hi - lo);
         }
-        for (int it = 0; it < 400; it++) {
+        for (int it = 0; it < 1000; it++) {
             real_t qr[CHAIN_MAX_JOINTS];
             for (int i = 0; i < n; i++) {
                 qr[i] = r_from_double(q[i]);
@@ -233,14 +292,41 @@ static bool ik_reachable(const real_t *q_start, const double p[3])
             if (en < 1e-8) {
                 return true;
             }
-            /* gradient step Jᵀe with a step cap: slow but independent of the controller's solver */
-            for (int j = 0; j < n; j++) {
-                double d = 0;
-                for (int r = 0; r < 3; r++) {
-                    d += r_to_double(ks.J.a[r][j]) * e[r];
+            /* damped least squares by Cramer's rule on the 3x3 JJᵀ + λ²I (not the controller's code) */
+            double A[3][3];
+            for (int r = 0; r < 3; r++) {
+                for (int c = 0; c < 3; c++) {
+                    double t = r == c ? 1e-6 : 0;
+                    for (int j = 0; j < n; j++) {
+                        t += r_to_double(ks.J.a[r][j]) * r_to_double(ks.J.a[c][j]);
+                    }
+                    A[r][c] = t;
                 }
-                d = fmax(-0.1, fmin(0.1, 2.0 * d));
-                q[j] = fmin(fmax(q[j] + d, r_to_double(fx.m.joint[j].q_min_rad)), r_to_double(fx.m.joint[j].q_max_rad));
+            }
+            double det = A[0][0] * (A[1][1] * A[2][2] - A[1][2] * A[2][1]) -
+                         A[0][1] * (A[1][0] * A[2][2] - A[1][2] * A[2][0]) +
+                         A[0][2] * (A[1][0] * A[2][1] - A[1][1] * A[2][0]);
+            double y[3];
+            for (int k = 0; k < 3; k++) {
+                double B[3][3];
+                memcpy(B, A, sizeof B);
+                for (int r = 0; r < 3; r++) {
+                    B[r][k] = e[r];
+                }
+                y[k] = (B[0][0] * (B[1][1] * B[2][2] - B[1][2] * B[2][1]) - B[0][1] * (B[1][0] * B[2][2] - B[1][2] * B[2][0]) +
+                        B[0][2] * (B[1][0] * B[2][1] - B[1][1] * B[2][0])) / det;
+            }
+            double smax = 0, dq[CHAIN_MAX_JOINTS];
+            for (int j = 0; j < n; j++) {
+                dq[j] = 0;
+                for (int r = 0; r < 3; r++) {
+                    dq[j] += r_to_double(ks.J.a[r][j]) * y[r];
+                }
+                smax = fmax(smax, fabs(dq[j]));
+            }
+            double sc = smax > 0.1 ? 0.1 / smax : 1.0;
+            for (int j = 0; j < n; j++) {
+                q[j] = fmin(fmax(q[j] + sc * dq[j], r_to_double(fx.m.joint[j].q_min_rad)), r_to_double(fx.m.joint[j].q_max_rad));
             }
         }
     }
@@ -295,7 +381,7 @@ static void test_admission_property(void **state)
         }
         bool was_moving = fx.a.moving;
         int r = app_ctl_submit_goal(&fx.a, &g, why, sizeof why);
-        assert_true(fx.a.met.admission_ik_iterations_last <= APP_ADMISSION_IK_ITERATIONS_MAX);
+        assert_true(fx.a.met.admission_ik_iterations_last <= ADMISSION_WORK_MAX);
         if (g.hold) {
             assert_int_equal(r, 0);
             assert_int_equal(fx.a.queue_n, 0);
@@ -355,6 +441,7 @@ int main(void)
         cmocka_unit_test(test_tiny_speeds_refused),
         cmocka_unit_test(test_hold_mid_motion),
         cmocka_unit_test(test_hold_not_queued),
+        cmocka_unit_test(test_admission_in_slices),
         cmocka_unit_test(test_admission_property),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -52,9 +52,12 @@ EXPECT = {
     "fault_goal_nan": ("refused", "goal_refused", 0, 0),
     "fault_goal_inf": ("refused", "goal_refused", 0, 0),
     "fault_goal_out_of_workspace": ("refused", "goal_refused", 0, 0),
-    "fault_goal_unreachable": ("refused", "goal_refused", 0, 0),
+    # the reach and limit predictions run in slices of the control cycle (goal_admission.h,
+    # admission_work_per_cycle): the verdict comes when they end, before anything moves (measured 9
+    # and 22 cycles, make bench goal_admission_cycles_*)
+    "fault_goal_unreachable": ("refused", "goal_refused", 30, 0),
     # a line that, with joint 3 held (policy fixed), swings joint 1 into its limit: refused up front
-    "fault_goal_joint_limit": ("refused", "goal_refused", 0, 0),
+    "fault_goal_joint_limit": ("refused", "goal_refused", 30, 0),
     "fault_ctl_kill": ("idle", None, 52, 0),  # heartbeat 0.1 s = 50 cycles (+2)
 }
 

@@ -19,7 +19,7 @@ for _ in $(seq 100); do grep -q "hold (enable)" "$out/armctl.log" 2>/dev/null &&
 grep -q "hold (enable)" "$out/armctl.log" && pass "armctl came up and holds" || fail "armctl came up and holds"
 cmd() { "$BUILD/bin/armcmd" --lcm-url="$url" --joints 4 "$@" >> "$out/armcmd.log" 2>&1; sleep 0.4; }
 cmd goal --to 2,0,0.3 --speed 0.1 --id 11
-grep -qE "goal 11 refused: point \(.*\) m of the line is out of reach" "$out/armctl.log" &&
+grep -qE "goal 11 refused: .*out of reach" "$out/armctl.log" &&
     pass "an unreachable goal is refused with its reason" || fail "an unreachable goal is refused with its reason"
 cmd estop
 grep -q "hold -> estop (estop): operator estop from armcmd" "$out/armctl.log" &&
