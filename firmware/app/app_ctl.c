@@ -33,6 +33,8 @@ const char *app_fault_name(app_fault_t f)
         return "command_refused";
     case APP_FAULT_SAFETY_IDLE:
         return "safety_idle";
+    case APP_FAULT_STALL:
+        return "stall";
     }
     return "?";
 }
@@ -60,6 +62,7 @@ void app_params_default(app_params_t *p, const chain_model_t *m)
     p->goal_speed_min_m_s = 1e-4;
     p->goal_speed_max_m_s = 2.0;
     p->goal_duration_max_s = 3600.0;
+    p->stall_fault_s = 0.05; /* half the safety module's 0.1 s heartbeat timeout (wam.md, docs/faults.md) */
     p->admission_work_per_cycle = 150; /* make bench (goal_admission_*): ~55 us of work at most, verdicts in 9-22 cycles */
     p->gains.n = m->n_joints;
     for (int i = 0; i < m->n_joints; i++) {
@@ -850,6 +853,11 @@ static void update_metrics(app_ctl_t *a, bool active)
     }
 }
 
+void app_ctl_set_cycle_time(app_ctl_t *a, double dt_s)
+{
+    a->dt_meas_s = isfinite(dt_s) && dt_s > 0 ? dt_s : 0;
+}
+
 void app_ctl_set_safety(app_ctl_t *a, app_safety_t s, const char *text)
 {
     a->safety_in = s;
@@ -861,9 +869,16 @@ void app_ctl_cycle(app_ctl_t *a, const real_t *q_meas, bool link_ok, app_cycle_o
     char why[APP_REASON_LEN];
     int n = a->n;
     a->cycle++;
-    a->t_s += a->dt_s;
+    /* the time this cycle's measurement really spans: a host stall makes it several periods */
+    double dt = a->dt_s;
+    if (a->dt_meas_s > 0) {
+        dt = fmax(0.25 * a->dt_s, a->dt_meas_s);
+        a->dt_meas_s = 0;
+    }
+    a->dt_last_s = dt;
+    a->t_s += dt;
     memcpy(a->q, q_meas, sizeof(real_t) * (size_t)n);
-    const real_t *qd = velocity_filter_update(&a->vf, a->q);
+    const real_t *qd = velocity_filter_update_dt(&a->vf, a->q, r_from_double(dt));
     memcpy(a->qd, qd, sizeof(real_t) * (size_t)n);
     memcpy(a->qd_sp_prev, a->qd_sp, sizeof a->qd_sp_prev);
     a->tm_valid = false;
@@ -890,6 +905,17 @@ void app_ctl_cycle(app_ctl_t *a, const real_t *q_meas, bool link_ok, app_cycle_o
     }
     if (!kin_ok && a->sup.state != SUP_FAULT) {
         app_ctl_event(a, SUP_EV_FAULT, APP_FAULT_JOINT_LIMIT, "measured joint angles are not finite");
+    }
+    /* a stall the loop can ride through is below stall_fault_s (under the safety module's heartbeat
+     * timeout); a longer one means the arm ran on stale torques for too long */
+    if (dt > a->p.stall_fault_s && supervisor_output(&a->sup).torque_enabled) {
+        snprintf(why, sizeof why, "control loop stalled %.1f ms (more than %.1f ms)", dt * 1e3,
+                 a->p.stall_fault_s * 1e3);
+        app_ctl_event(a, SUP_EV_FAULT, APP_FAULT_STALL, why);
+    }
+    if (dt > 1.5 * a->dt_s) {
+        a->met.stalls++;
+        a->met.stall_max_s = fmax(a->met.stall_max_s, dt);
     }
     sup_output_t so = supervisor_output(&a->sup);
     if (so.torque_enabled) {
@@ -933,7 +959,7 @@ void app_ctl_cycle(app_ctl_t *a, const real_t *q_meas, bool link_ok, app_cycle_o
     so = supervisor_output(&a->sup);
     bool active_line = false;
     if (so.trajectory_enabled && a->homing) {
-        a->home_t_s += a->dt_s;
+        a->home_t_s += dt;
         traj_sample_t smp;
         traj_sample(&a->traj, r_from_double(a->home_t_s), &smp);
         memcpy(a->q_sp, smp.q, sizeof(real_t) * (size_t)n);
@@ -948,6 +974,7 @@ void app_ctl_cycle(app_ctl_t *a, const real_t *q_meas, bool link_ok, app_cycle_o
         redundancy_input_t in = {
             .q_meas = a->q, .tau_ext_nm = NULL, .prox = a->n_prox > 0 ? a->prox : NULL, .n_prox = a->n_prox};
         redundancy_setpoint_t sp;
+        a->gp.period_s = r_from_double(dt); /* the set-point advances by the time that really passed */
         redundancy_error_t re = redundancy_step(a->m, &a->gp, &a->traj, &a->rst, &in, &sp, &a->tm);
         a->tm_valid = true;
         if (re != RED_OK) {
@@ -982,7 +1009,7 @@ void app_ctl_cycle(app_ctl_t *a, const real_t *q_meas, bool link_ok, app_cycle_o
                     vmax = fmax(vmax, fabs(r_to_double(a->qd_sp[i])));
                 }
                 if (a->settling) {
-                    a->settle_s += a->dt_s;
+                    a->settle_s += dt;
                 }
                 if ((a->settling && vmax < 5e-3) || (!a->settling && vmax < 2e-2) || a->settle_s > 2.0) {
                     a->settling = false;
@@ -1094,6 +1121,9 @@ void app_metrics_write_json(const app_ctl_t *a, FILE *f)
     fprintf(f, "  \"goals_done\": %llu,\n", (unsigned long long)m->goals_done);
     fprintf(f, "  \"goals_refused\": %llu,\n", (unsigned long long)m->goals_refused);
     fprintf(f, "  \"goals_cancelled\": %llu,\n", (unsigned long long)m->goals_cancelled);
+    fprintf(f, "  \"stalled_cycles\": %llu,\n", (unsigned long long)m->stalls);
+    json_num(f, "stall_max_ms", m->stall_max_s * 1e3, true);
+    fprintf(f, "  \"admission_cycles_max\": %u,\n", (unsigned)m->admission_cycles_max);
     fprintf(f, "  \"goals_aborted\": %llu,\n", (unsigned long long)m->goals_aborted);
     fprintf(f, "  \"solver_stops\": %llu,\n", (unsigned long long)m->solver_stops);
     fprintf(f, "  \"final_state\": \"%s\"\n", supervisor_state_name(a->sup.state));

@@ -41,6 +41,7 @@ typedef enum {
     APP_FAULT_TRACKING = 8,       /* |p_d − p| beyond tracking_fault_m */
     APP_FAULT_COMMAND_REFUSED = 9, /* an operator command not accepted in this state (info) */
     APP_FAULT_SAFETY_IDLE = 10,   /* the safety module idled the pucks while torque was on (its torque/velocity/heartbeat fault) */
+    APP_FAULT_STALL = 11,         /* one cycle spanned more than stall_fault_s (the host stalled the loop) */
 } app_fault_t;
 
 /** The safety module's verdict as wam_bus reports it (same values as wam_safety_event_t). */
@@ -67,6 +68,7 @@ typedef struct {
     double goal_speed_max_m_s;
     double goal_duration_max_s;   /* ... and its planned duration at most this (s) */
     uint32_t admission_work_per_cycle; /* IK iterations a cycle spends admitting a goal (goal_admission.h) */
+    double stall_fault_s;         /* a cycle spanning more than this (s, measured) is a fault */
     servo_gains_t gains;
     redundancy_params_t rp;       /* the controller config (redundancy resolution) */
 } app_params_t;
@@ -162,6 +164,8 @@ typedef struct {
     uint64_t goals_cancelled;        /* queued goals dropped by a hold or a joint move */
     uint32_t admission_ik_iterations_last; /* work of the last admission (IK iterations, goal_admission.h) */
     uint32_t admission_cycles_max;   /* the most cycles one admission took */
+    uint64_t stalls;                 /* cycles that spanned more than 1.5 periods (app_ctl_set_cycle_time) */
+    double stall_max_s;              /* the longest span of one cycle (s) */
     uint64_t faults;
     uint64_t solver_stops;
     double torque_max_ratio;         /* max_i |τ_i|/τmax_i */
@@ -173,7 +177,9 @@ typedef struct {
     app_params_t p;
     const chain_model_t *m;
     int n;
-    double dt_s;
+    double dt_s;      /* the nominal period (s) */
+    double dt_meas_s; /* the next cycle's measured span (app_ctl_set_cycle_time), 0 = nominal */
+    double dt_last_s; /* the span the last cycle used (s) */
     uint32_t cycle;
     double t_s;
 
@@ -313,6 +319,14 @@ void app_ctl_refuse(app_ctl_t *a, const char *text);
  * STRATEGY_MAX_PROXIMITIES; n = 0 clears them.
  */
 void app_ctl_set_proximities(app_ctl_t *a, const proximity_t *p, int n);
+
+/**
+ * The time (s) the next cycle's measurement spans since the previous one's, measured by the loop (a
+ * stalled host: several periods). The next app_ctl_cycle uses it, at least a quarter period, for the
+ * velocity estimate, the set-point's advance and its clocks, instead of the nominal period; over
+ * stall_fault_s it is a fault (overrun). Not called (lockstep): the nominal period.
+ */
+void app_ctl_set_cycle_time(app_ctl_t *a, double dt_s);
 
 /** One control cycle from the measured positions q_meas (rad). link_ok false → fault. */
 void app_ctl_cycle(app_ctl_t *a, const real_t *q_meas, bool link_ok, app_cycle_out_t *out);

@@ -1273,6 +1273,7 @@ int main(int argc, char **argv)
         double t_done = -1;
         double t_fault = -1;
         int64_t next = rt_now_ns() + period_ns;
+        int64_t prev_start_ns = -1; /* real time: the measured span of each cycle (app_ctl_set_cycle_time) */
         int64_t status_dec = lcm_link_status_decimation(T.link);
         (void)status_dec;
         while (!g_stop) {
@@ -1346,6 +1347,10 @@ int main(int argc, char **argv)
                 app_ctl_set_safety(&app, (app_safety_t)wam_bus_safety(&wb, st, sizeof st), st);
             }
             app_cycle_out_t out;
+            if (!lockstep && prev_start_ns > 0) {
+                app_ctl_set_cycle_time(&app, (double)(start - prev_start_ns) * 1e-9);
+            }
+            prev_start_ns = start;
             app_ctl_cycle(&app, q, ls != WAM_LINK_FAULT, &out);
             real_t tau_all[PUCK_MAX_MOTORS];
             memcpy(tau_all, out.tau_nm, sizeof(real_t) * (size_t)model.n_joints);
