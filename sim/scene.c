@@ -1,6 +1,5 @@
 #include "scene.h"
 
-#include <ini.h>
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -222,7 +221,7 @@ int sim_scene_load(const char *path, sim_scene_t *s, char *err, size_t errlen)
     cfg_error_init(&e, path, err, errlen);
     L.s = s;
     L.err = &e;
-    int ret = ini_parse(path, handler, &L);
+    int ret = cfg_ini_parse_file(path, handler, &L, &e);
     if (cfg_error_finish(&e, ret) != 0) {
         return -1;
     }

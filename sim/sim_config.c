@@ -1,6 +1,5 @@
 #include "sim_config.h"
 
-#include <ini.h>
 #include <math.h>
 #include <stddef.h>
 #include <stdio.h>
@@ -238,7 +237,7 @@ int sim_config_load(const char *path, int n_joints, sim_config_t *c, char *err, 
     L.c = c;
     L.err = &e;
     L.n_joints = n_joints;
-    int ret = ini_parse(path, handler, &L);
+    int ret = cfg_ini_parse_file(path, handler, &L, &e);
     if (cfg_error_finish(&e, ret) != 0) {
         return -1;
     }

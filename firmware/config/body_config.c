@@ -1,6 +1,5 @@
 #include "body_config.h"
 
-#include <ini.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -73,7 +72,7 @@ static int load_table(const char *path, const body_key_t *keys, int n, cfg_error
     L.err = e;
     L.keys = keys;
     L.n_keys = n;
-    int ret = ini_parse(path, handler, &L);
+    int ret = cfg_ini_parse_file(path, handler, &L, e);
     if (cfg_error_finish(e, ret) != 0) {
         return -1;
     }

@@ -1,6 +1,5 @@
 #include "bus_config.h"
 
-#include <ini.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -349,7 +348,7 @@ int bus_config_load(const char *path, bus_config_t *b, char *err, size_t errlen)
     cfg_error_init(&e, path, err, errlen);
     L.err = &e;
     L.b = b;
-    int ret = ini_parse(path, handler, &L);
+    int ret = cfg_ini_parse_file(path, handler, &L, &e);
     if (cfg_error_finish(&e, ret) != 0) {
         return -1;
     }

@@ -1,6 +1,5 @@
 #include "controller_config.h"
 
-#include <ini.h>
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -13,7 +12,7 @@
  * needs (the same bounds as redundancy_params_check, so a file the loader
  * accepts is one the controller runs with). real_field() gives the field of
  * the same index. */
-typedef enum { DOM_ANY, DOM_NONNEG, DOM_POS, DOM_FRAC } real_domain_t;
+typedef enum { DOM_ANY, DOM_NONNEG, DOM_POS, DOM_FRAC, DOM_GAIN } real_domain_t;
 
 typedef struct {
     const char *section;
@@ -23,8 +22,8 @@ typedef struct {
 
 static const real_key_t real_keys[] = {
     {"controller", "period_s", DOM_POS},
-    {"closed_loop", "gain_pos_1_s", DOM_NONNEG},
-    {"closed_loop", "gain_rot_1_s", DOM_NONNEG},
+    {"closed_loop", "gain_pos_1_s", DOM_GAIN},
+    {"closed_loop", "gain_rot_1_s", DOM_GAIN},
     {"closed_loop", "error_clamp_m", DOM_POS},
     {"closed_loop", "error_clamp_rad", DOM_POS},
     {"square_solve", "det_min", DOM_NONNEG},
@@ -329,6 +328,13 @@ static int handler(void *user, const char *section, const char *key, const char 
                     return fail(L, section, key, "must be in (0, 1]", value);
                 }
                 break;
+            case DOM_GAIN:
+                if (!(v >= 0 && v <= CONTROLLER_GAIN_MAX_1_S)) {
+                    cfg_error(L->err, section, key, "%g outside [0, %g] 1/s (gain x period must stay below 1)", v,
+                              CONTROLLER_GAIN_MAX_1_S);
+                    return 0;
+                }
+                break;
             case DOM_ANY:
                 break;
             }
@@ -390,7 +396,7 @@ static int load(const char *text, const char *path, redundancy_params_t *p, char
     cfg_error_init(&e, path, err, errlen);
     L.err = &e;
     L.p = p;
-    int ret = text != NULL ? ini_parse_string(text, handler, &L) : ini_parse(path, handler, &L);
+    int ret = text != NULL ? cfg_ini_parse_string(text, handler, &L, &e) : cfg_ini_parse_file(path, handler, &L, &e);
     if (cfg_error_finish(&e, ret) != 0) {
         return -1;
     }

@@ -30,6 +30,14 @@
  *   [limits]      velocity_frac, accel_frac, position_margin_rad
  *   [regionN]     (N = 1..8, in priority order) shape = box|azimuth|shell, policy, band_m,
  *                 box: min_m, max_m; azimuth: az_min_rad, az_max_rad; shell: r_min_m, r_max_m
+ *
+ * Bound of the closed-loop gains (gain_pos_1_s, gain_rot_1_s): 0..1000 1/s
+ * (CONTROLLER_GAIN_MAX_1_S). Why: the closed loop corrects the task error
+ * once per period, e[k+1] = (1 - K*T) e[k]; it overshoots for K*T > 1 and
+ * diverges for K*T > 2. At the fastest rate the controller runs (2 kHz,
+ * T = 0.5 ms) K = 1000 1/s gives K*T = 0.5; anything larger is a typing error
+ * (the shipped files use 10..50 1/s). Lengths, angles and masses are bounded
+ * by the INI reader (cfg_parse.h).
  */
 #ifndef ARM_CONTROLLER_CONFIG_H
 #define ARM_CONTROLLER_CONFIG_H
@@ -37,6 +45,9 @@
 #include <stddef.h>
 
 #include "redundancy_params.h"
+
+/** Largest closed-loop gain the loader takes (1/s), see above. */
+#define CONTROLLER_GAIN_MAX_1_S 1000.0
 
 /** Loads path into *p (defaults first). Returns 0, or -1 with "file:line: [section] key: message" in err. */
 int controller_config_load(const char *path, redundancy_params_t *p, char *err, size_t errlen);

@@ -1,6 +1,5 @@
 #include "robot_config.h"
 
-#include <ini.h>
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -196,7 +195,7 @@ int robot_config_load(const char *path, chain_model_t *m, char *err, size_t errl
     memset(&L, 0, sizeof L);
     cfg_error_init(&e, path, err, errlen);
     L.err = &e;
-    int ret = ini_parse(path, handler, &L);
+    int ret = cfg_ini_parse_file(path, handler, &L, &e);
     if (cfg_error_finish(&e, ret) != 0) {
         return -1;
     }
@@ -210,7 +209,7 @@ int robot_config_parse_string(const char *text, const char *name, chain_model_t 
     memset(&L, 0, sizeof L);
     cfg_error_init(&e, name, err, errlen);
     L.err = &e;
-    int ret = ini_parse_string(text, handler, &L);
+    int ret = cfg_ini_parse_string(text, handler, &L, &e);
     if (cfg_error_finish(&e, ret) != 0) {
         return -1;
     }

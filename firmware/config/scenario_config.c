@@ -1,6 +1,5 @@
 #include "scenario_config.h"
 
-#include <ini.h>
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -333,9 +332,15 @@ static int handler(void *user, const char *section, const char *key, const char 
         if (n < 1) {
             return bad(L, section, key, value, "1..7 comma-separated gains");
         }
+        double gmax = dst == s->servo_kp ? SCN_SERVO_KP_MAX : (dst == s->servo_ki ? SCN_SERVO_KI_MAX : SCN_SERVO_KD_MAX);
         for (int i = 0; i < n; i++) {
             if (!(dst[i] >= 0)) {
                 cfg_error(L->err, section, key, "gain %d is negative", i + 1);
+                return 0;
+            }
+            if (!(dst[i] <= gmax)) {
+                cfg_error(L->err, section, key, "gain %d (%g) above %g (the stated bound, scenario_config.h)", i + 1,
+                          dst[i], gmax);
                 return 0;
             }
         }
@@ -480,7 +485,7 @@ static int load_common(const char *text, const char *path, scenario_t *s, char *
     cfg_error_init(&e, path, err, errlen);
     L.err = &e;
     L.s = s;
-    int ret = text ? ini_parse_string(text, handler, &L) : ini_parse(path, handler, &L);
+    int ret = text ? cfg_ini_parse_string(text, handler, &L, &e) : cfg_ini_parse_file(path, handler, &L, &e);
     if (cfg_error_finish(&e, ret) != 0) {
         return -1;
     }

@@ -26,7 +26,12 @@
  *   [sim]       auto_activate (press "activate" on the simulated pendant at
  *               start), pendant_delay_s
  *   [servo]     kp_nm_rad, ki_nm_rad_s, kd_nm_s_rad (one value per joint): the joint
- *               PID in place of the controller's defaults (libbarrett wam7w)
+ *               PID in place of the controller's defaults (libbarrett wam7w).
+ *               Bounds: 0 <= kp <= 1e5 N*m/rad, ki <= 1e5 N*m/(rad*s), kd <= 1e4
+ *               N*m*s/rad (SCN_SERVO_*_MAX). Why: the largest published WAM gain is
+ *               kp = 2500 N*m/rad, kd = 20 N*m*s/rad (libbarrett wam7w, joint 2); at kp = 1e5 a
+ *               1 mrad error already asks 100 N*m, beyond every joint's torque limit
+ *               here, so a larger gain can only be a typing error
  *   [controller_set] "section.key = value" lines applied to the controller
  *               file before it is parsed (e.g. closed_loop.gain_pos_1_s = 10):
  *               what this experiment changes in the controller, in one place
@@ -41,8 +46,9 @@
  *               pelvis to its nominal stance
  *   [variant.X] overrides "section.key = value" applied by tools/hil
  *               (--variant X); skipped here.
- * Unknown sections or keys, missing required keys and values that do not
- * parse are errors "file:line: [section] key: message".
+ * Unknown sections or keys, missing required keys, values that do not
+ * parse, a key or section given twice (the INI reader, cfg_parse.h) and
+ * values outside their physical range are errors "file:line: [section] key: message".
  */
 #ifndef ARM_SCENARIO_CONFIG_H
 #define ARM_SCENARIO_CONFIG_H
@@ -57,6 +63,11 @@
 #define SCN_TEXT_LEN 160
 #define SCN_MAX_CONTROLLER_SET 16
 #define SCN_MAX_REACHES 32
+
+/* Servo gain bounds (see [servo] above). */
+#define SCN_SERVO_KP_MAX 1e5 /* N*m/rad */
+#define SCN_SERVO_KI_MAX 1e5 /* N*m/(rad*s) */
+#define SCN_SERVO_KD_MAX 1e4 /* N*m*s/rad */
 
 typedef enum {
     SCN_MODE_LOCKSTEP = 0, /* the CAN traffic is the clock */

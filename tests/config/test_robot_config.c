@@ -77,7 +77,7 @@ static void test_bad_files_refused(void **state)
     expect_error(MIN_HEAD "[jiont1]\na_m = 0\n", "[jiont1] a_m: unknown section");
     expect_error(MIN_HEAD "[joint1]\na_m = 0\n", "[joint1] alpha_rad: missing");
     expect_error("[robot]\nname = t\n", "[robot] n_joints: missing");
-    expect_error(MIN_HEAD J1 "[joint1]\nmass_kg = 2\n", "mass_kg: given twice");
+    expect_error(MIN_HEAD J1 "mass_kg = 2\n", ":28: [joint1] mass_kg: given twice (first on line 23)");
     /* inverted limits: caught by chain_validate, named by field */
     expect_error(MIN_HEAD "[joint1]\na_m = 0\nalpha_rad = 0\nd_m = 0\nq_min_rad = 1\nq_max_rad = -1\nqd_max_rad_s = 1\n"
                           "qdd_max_rad_s2 = 1\ntau_max_nm = 1\nmass_kg = 1\ncom_m = 0,0,0\ninertia_kgm2 = 1,1,1,0,0,0\n"

@@ -126,7 +126,7 @@ static void test_hubo_bus(void **state)
         assert_int_equal(b.puck[i].motor, i + 1);
         assert_int_equal(b.puck[i].torque_group, i < 4 ? 0x401u : (i < 7 ? 0x402u : PUCK_GRP_PELVIS));
         assert_near(b.j2mp[i][i], 100.0, 0);
-        assert_near(r_to_double(b.tx.m2jp[i][i]), 0.01, 1e-9);
+        assert_near(r_to_double(b.tx.m2jp[i][i]), 0.01, strncmp(REAL_NAME, "fixed", 5) == 0 ? 1e-6 : 1e-9); /* Q12.20: 2^-20 */
     }
     assert_int_equal(b.puck[10].node_id, 9); /* waist yaw, docs/can.md */
     assert_int_equal(b.ipnm[9], 400);

@@ -2,6 +2,7 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "cfg_text.h"
 #include "kinematics.h"
 #include "scenario_config.h"
 #include "test_support.h"
@@ -57,21 +58,21 @@ static void test_rejects_bad_files(void **state)
 {
     (void)state;
     char buf[2048];
-    snprintf(buf, sizeof buf, "%s[goal1]\nspeed_m_s = fast\n", base_text);
-    expect_error(buf, "bad.ini:23: [goal1] speed_m_s: 'fast' is not a number");
-    snprintf(buf, sizeof buf, "%s[scenario]\nmode = sometimes\n", base_text);
+    cfg_text_set(buf, sizeof buf, base_text, "goal1", "speed_m_s", "fast");
+    expect_error(buf, "bad.ini:16: [goal1] speed_m_s: 'fast' is not a number");
+    cfg_text_set(buf, sizeof buf, base_text, "scenario", "mode", "sometimes");
     expect_error(buf, "[scenario] mode: 'sometimes' is not lockstep or realtime");
-    snprintf(buf, sizeof buf, "%s[goal1]\ncolour = red\n", base_text);
+    cfg_text_set(buf, sizeof buf, base_text, "goal1", "colour", "red");
     expect_error(buf, "[goal1] colour: unknown key");
     snprintf(buf, sizeof buf, "%s[weather]\nrain = 1\n", base_text);
     expect_error(buf, "[weather] rain: unknown section");
-    snprintf(buf, sizeof buf, "%s[goal1]\nspeed_m_s = -1\n", base_text);
+    cfg_text_set(buf, sizeof buf, base_text, "goal1", "speed_m_s", "-1");
     expect_error(buf, "[goal1] speed_m_s: -1 outside");
-    snprintf(buf, sizeof buf, "%s[goal1]\npolicy = random\n", base_text);
+    cfg_text_set(buf, sizeof buf, base_text, "goal1", "policy", "random");
     expect_error(buf, "[goal1] policy: 'random' is not hierarchy");
     snprintf(buf, sizeof buf, "%s[goal2]\nspeed_m_s = 0.1\n", base_text);
     expect_error(buf, "[goal2] target_m: missing");
-    snprintf(buf, sizeof buf, "%s[start]\nq_rad = 0, 0, 0, 1\n", base_text);
+    cfg_text_set(buf, sizeof buf, base_text, "start", "q_rad", "0, 0, 0, 1");
     expect_error(buf, "give either q_rad or q_seed_rad");
     expect_error("[scenario]\nname = x\n", "[scenario] robot: missing");
     expect_error("[scenario]\nrobot = config/robots/wam4.ini\n", "[scenario] name: missing");
@@ -79,7 +80,7 @@ static void test_rejects_bad_files(void **state)
     expect_error(buf, "[servo] kd_nm_s_rad: gain 2 is negative");
     snprintf(buf, sizeof buf, "%s[controller_set]\nnodot = 1\n", base_text);
     expect_error(buf, "[controller_set] nodot: expected section.key = value");
-    snprintf(buf, sizeof buf, "%s[goal1]\nstart_m = 1, 2\n", base_text);
+    cfg_text_set(buf, sizeof buf, base_text, "goal1", "start_m", "1, 2");
     expect_error(buf, "[goal1] start_m: '1, 2' is not 3 numbers");
     /* variant sections belong to tools/hil and are skipped */
     snprintf(buf, sizeof buf, "%s[variant.fast]\ngoal1.speed_m_s = 0.5\n", base_text);
@@ -142,7 +143,7 @@ static void test_unreachable_start_refused(void **state)
     chain_model_t m;
     char err[512];
     char buf[2048];
-    snprintf(buf, sizeof buf, "%s[goal1]\nstart_m = 2, 0, 0.3\n", base_text);
+    cfg_text_set(buf, sizeof buf, base_text, "goal1", "start_m", "2, 0, 0.3");
     assert_int_equal(scenario_config_parse_string(buf, "far.ini", &s, err, sizeof err), 0);
     assert_int_equal(scenario_load_robot(&s, &m, err, sizeof err), 0);
     double q[CHAIN_MAX_JOINTS];
@@ -205,7 +206,7 @@ static void test_body_reaches(void **state)
     expect_error(buf, "[reach3] target_quat_wxyz: not a unit quaternion");
     snprintf(buf, sizeof buf, "%s[reach4]\ntarget_m = 1, 2, 3\ntarget_quat_wxyz = 1, 0, 0, 0\n", body_text);
     expect_error(buf, "[reach3] target_m: missing (reaches must be numbered");
-    snprintf(buf, sizeof buf, "%s[body]\npelvis = sometimes\n", body_text);
+    cfg_text_replace(buf, sizeof buf, body_text, "pelvis = fixed\n", "pelvis = fixed\npelvis = sometimes\n");
     expect_error(buf, "[body] pelvis: given twice");
     snprintf(buf, sizeof buf, "%s", body_text);
     char *p = strstr(buf, "pelvis = fixed");
