@@ -45,7 +45,7 @@ PROGS += armcmd lcmlog2csv lcm_synth
 PROG_SRCS_armcmd := tools/armcmd/armcmd.c
 PROG_LIBS_armcmd := armlcmlink armlcmtypes
 PROG_LDLIBS_armcmd := $(LCM_LDLIBS)
-PROG_SRCS_lcmlog2csv := tools/lcmlog2csv/lcmlog2csv.c
+PROG_SRCS_lcmlog2csv := tools/lcmlog2csv/lcmlog2csv.c tools/lcmlog2csv/lcmlog_read.c tools/lcmlog2csv/lcmlog_convert.c
 PROG_LIBS_lcmlog2csv := armlcmtypes
 PROG_LDLIBS_lcmlog2csv := $(LCM_LDLIBS)
 # lcm_synth: a fake controller + simulator publishing through lcm_link (tests, plots, screenshot).
@@ -58,6 +58,7 @@ PROG_LDLIBS_lcm_synth := $(LCM_LDLIBS)
 TESTDIRS += lcm
 TESTDIR_LIBS_lcm := armlcmlink armlcmtypes
 TESTDIR_LDLIBS_lcm := $(LCM_LDLIBS)
+TESTDIR_EXTRA_SRCS_lcm := tools/lcmlog2csv/lcmlog_read.c tools/lcmlog2csv/lcmlog_convert.c
 
 # tests/lcm/net/test_*.c talk udpm: built here, run inside tools/netns-run.
 LCM_NET_TESTS := $(basename $(notdir $(wildcard tests/lcm/net/test_*.c)))
