@@ -14,7 +14,9 @@
  * fixed_joint, det_square, qdot (rad/s) and status (ok/singular).
  * Defaults: --ref tool; --fixed-joint 3 when the robot has one joint more
  * than the task (7 joints with --twist, 4 with --velocity), none when equal.
- * Bad input: exit 2, a message on stderr naming the argument, nothing on stdout.
+ * Bad input: exit 2, a message on stderr naming the argument and the reason
+ * (and the option's line of --help), nothing on stdout. Numbers are decimal
+ * only (0x10, inf, nan refused); lists hold at most 8 values.
  */
 #include <errno.h>
 #include <math.h>
@@ -30,12 +32,57 @@
 
 #define MAX_LIST 8
 
-static void usage(FILE *f)
+/* The options, one line each (--help prints them; a bad value prints its option's line). */
+typedef struct {
+    const char *name;
+    const char *arg;
+    const char *help;
+} opt_t;
+
+static const opt_t opts[] = {
+    {"--robot", "FILE.ini", "robot config (config/robots/*.ini); required"},
+    {"--q", "q1,...,qn", "joint angles (rad), one per joint of the robot; required"},
+    {"--fixed-joint", "K", "joint held fixed in the square solve (1..n, 0 = none; default 3 for n = task + 1)"},
+    {"--twist", "vx,vy,vz,wx,wy,wz", "tool twist to solve for (m/s, rad/s, base frame); not with --velocity"},
+    {"--velocity", "vx,vy,vz", "tool linear velocity to solve for (m/s, base frame); not with --twist"},
+    {"--ref", "tool|wrist", "reference point of the Jacobian and the position (default tool)"},
+    {"--help", NULL, "print this help and exit"},
+};
+#define N_OPTS (int)(sizeof opts / sizeof opts[0])
+
+static void opt_line(FILE *f, const opt_t *o)
 {
-    fprintf(f, "usage: armkin --robot FILE.ini --q q1,...,qn [--fixed-joint K]\n"
-               "              [--twist vx,vy,vz,wx,wy,wz | --velocity vx,vy,vz] [--ref tool|wrist]\n");
+    char head[48];
+    snprintf(head, sizeof head, "%s%s%s", o->name, o->arg ? " " : "", o->arg ? o->arg : "");
+    fprintf(f, "  %-30s %s\n", head, o->help);
 }
 
+static const opt_t *find_opt(const char *name)
+{
+    for (int i = 0; i < N_OPTS; i++) {
+        if (strcmp(opts[i].name, name) == 0) {
+            return &opts[i];
+        }
+    }
+    return NULL;
+}
+
+static void usage(FILE *f)
+{
+    fprintf(f,
+            "usage: armkin --robot FILE.ini --q q1,...,qn [--fixed-joint K]\n"
+            "              [--twist vx,vy,vz,wx,wy,wz | --velocity vx,vy,vz] [--ref tool|wrist]\n"
+            "Prints forward kinematics, the Jacobian, singularity measures and (with --twist or\n"
+            "--velocity) the fixed-joint square solve as one JSON object. Numbers are decimal\n"
+            "(no hex, inf or nan); lists are comma-separated, at most %d values.\n"
+            "options:\n",
+            MAX_LIST);
+    for (int i = 0; i < N_OPTS; i++) {
+        opt_line(f, &opts[i]);
+    }
+}
+
+/* "armkin: ARG: MSG: 'VALUE'", then ARG's line of the help when ARG is an option. */
 static int fail(const char *arg, const char *msg, const char *value)
 {
     if (value != NULL) {
@@ -43,35 +90,100 @@ static int fail(const char *arg, const char *msg, const char *value)
     } else {
         fprintf(stderr, "armkin: %s: %s\n", arg, msg);
     }
+    const opt_t *o = find_opt(arg);
+    if (o != NULL) {
+        opt_line(stderr, o);
+    }
     return 2;
 }
 
-/* Parses "a,b,c" into v (finite numbers only). Returns the count or -1. */
-static int parse_list(const char *s, double *v, int max)
+/* A decimal number only: [+-] digits [. digits] [e [+-] digits] (no hex, inf, nan, blanks). */
+static int strict_number(const char *s, size_t len, double *out)
 {
-    int n = 0;
-    const char *p = s;
-    if (*p == '\0') {
+    char tmp[64];
+    size_t i = 0;
+    int digits = 0;
+    if (len == 0 || len >= sizeof tmp) {
         return -1;
     }
-    for (;;) {
-        char *end;
-        errno = 0;
-        double d = strtod(p, &end);
-        if (end == p || errno != 0 || !isfinite(d) || n >= max) {
+    if (s[i] == '+' || s[i] == '-') {
+        i++;
+    }
+    while (i < len && s[i] >= '0' && s[i] <= '9') {
+        i++;
+        digits++;
+    }
+    if (i < len && s[i] == '.') {
+        i++;
+        while (i < len && s[i] >= '0' && s[i] <= '9') {
+            i++;
+            digits++;
+        }
+    }
+    if (digits == 0) {
+        return -1;
+    }
+    if (i < len && (s[i] == 'e' || s[i] == 'E')) {
+        int ed = 0;
+        i++;
+        if (i < len && (s[i] == '+' || s[i] == '-')) {
+            i++;
+        }
+        while (i < len && s[i] >= '0' && s[i] <= '9') {
+            i++;
+            ed++;
+        }
+        if (ed == 0) {
             return -1;
         }
-        v[n++] = d;
-        while (*end == ' ') {
-            end++;
+    }
+    if (i != len) {
+        return -1;
+    }
+    memcpy(tmp, s, len);
+    tmp[len] = '\0';
+    errno = 0;
+    char *end;
+    double d = strtod(tmp, &end);
+    if (*end != '\0' || errno == ERANGE || !isfinite(d)) {
+        return -1;
+    }
+    *out = d;
+    return 0;
+}
+
+/* Parses "a,b,c" into v (at most max decimal numbers). Returns the count, or -1 with the reason in why. */
+static int parse_list(const char *s, double *v, int max, char *why, size_t whylen)
+{
+    int n = 0, total = 1;
+    for (const char *c = s; *c; c++) {
+        total += *c == ',';
+    }
+    if (total > max) {
+        snprintf(why, whylen, "too many values: %d, at most %d", total, max);
+        return -1;
+    }
+    const char *p = s;
+    for (;;) {
+        const char *comma = strchr(p, ',');
+        size_t len = comma ? (size_t)(comma - p) : strlen(p);
+        while (len > 0 && *p == ' ') {
+            p++;
+            len--;
         }
-        if (*end == '\0') {
+        while (len > 0 && p[len - 1] == ' ') {
+            len--;
+        }
+        if (strict_number(p, len, &v[n]) != 0) {
+            snprintf(why, whylen, "value %d ('%.*s') is not a finite decimal number", n + 1,
+                     (int)(len > 40 ? 40 : len), p);
+            return -1;
+        }
+        n++;
+        if (comma == NULL) {
             return n;
         }
-        if (*end != ',') {
-            return -1;
-        }
-        p = end + 1;
+        p = comma + 1;
     }
 }
 
@@ -148,8 +260,11 @@ int main(int argc, char **argv)
         } else if (strcmp(a, "--ref") == 0) {
             slot = &ref_arg;
         } else {
-            usage(stderr);
-            return fail(a, "unknown argument", NULL);
+            fprintf(stderr, "armkin: %s: unknown argument; the options are:\n", a);
+            for (int k = 0; k < N_OPTS; k++) {
+                opt_line(stderr, &opts[k]);
+            }
+            return 2;
         }
         if (i + 1 >= argc) {
             return fail(a, "missing value", NULL);
@@ -179,9 +294,10 @@ int main(int argc, char **argv)
     int n = m.n_joints;
 
     double qd[MAX_LIST];
-    int nq = parse_list(q_arg, qd, MAX_LIST);
+    char why[128];
+    int nq = parse_list(q_arg, qd, MAX_LIST, why, sizeof why);
     if (nq < 0) {
-        return fail("--q", "not a comma-separated list of finite numbers", q_arg);
+        return fail("--q", why, q_arg);
     }
     if (nq != n) {
         char msg[96];
@@ -211,13 +327,23 @@ int main(int argc, char **argv)
     double vd[MAX_LIST];
     if (twist_arg != NULL) {
         task = 6;
-        if (parse_list(twist_arg, vd, MAX_LIST) != 6) {
-            return fail("--twist", "needs 6 finite numbers vx,vy,vz,wx,wy,wz", twist_arg);
+        int nv = parse_list(twist_arg, vd, MAX_LIST, why, sizeof why);
+        if (nv < 0) {
+            return fail("--twist", why, twist_arg);
+        }
+        if (nv != 6) {
+            snprintf(why, sizeof why, "%d values given, needs 6 (vx,vy,vz,wx,wy,wz)", nv);
+            return fail("--twist", why, twist_arg);
         }
     } else if (vel_arg != NULL) {
         task = 3;
-        if (parse_list(vel_arg, vd, MAX_LIST) != 3) {
-            return fail("--velocity", "needs 3 finite numbers vx,vy,vz", vel_arg);
+        int nv = parse_list(vel_arg, vd, MAX_LIST, why, sizeof why);
+        if (nv < 0) {
+            return fail("--velocity", why, vel_arg);
+        }
+        if (nv != 3) {
+            snprintf(why, sizeof why, "%d values given, needs 3 (vx,vy,vz)", nv);
+            return fail("--velocity", why, vel_arg);
         }
     }
 
@@ -226,7 +352,7 @@ int main(int argc, char **argv)
         char *end;
         errno = 0;
         long kl = strtol(fixed_arg, &end, 10);
-        if (*fixed_arg == '\0' || *end != '\0' || errno != 0 || kl < 0 || kl > n) {
+        if (fixed_arg[0] < '0' || fixed_arg[0] > '9' || *end != '\0' || errno != 0 || kl < 0 || kl > n) {
             char msg[64];
             snprintf(msg, sizeof msg, "must be an integer 0..%d (0 = none)", n);
             return fail("--fixed-joint", msg, fixed_arg);

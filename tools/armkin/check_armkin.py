@@ -107,8 +107,28 @@ for name, args, word in [
     ("bad ref", ["--robot", W7, "--q", "0,0,0,0,0,0,0", "--ref", "elbow"], "--ref"),
     ("no wrist ref", ["--robot", W4, "--q", "0,0,0,0", "--ref", "wrist"], "--ref"),
     ("missing value", ["--robot", W7, "--q"], "--q"),
+    # issue 15 item 10: hex, inf and nan are not numbers; an overlong list says so
+    ("hex number", ["--robot", W7, "--q", "0x10,0,0,0,0,0,0"], "value 1 ('0x10') is not a finite decimal number"),
+    ("hex exponent", ["--robot", W4, "--q", "0,0,0,0", "--velocity", "0x1p3,0,0"], "--velocity: value 1"),
+    ("overflow", ["--robot", W7, "--q", "1e400,0,0,0,0,0,0"], "value 1 ('1e400') is not a finite decimal"),
+    ("too many values", ["--robot", W7, "--q", "1,2,3,4,5,6,7,8,9"], "--q: too many values: 9, at most 8"),
+    ("hex fixed joint", ["--robot", W7, "--q", "0,0,0,0,0,0,0", "--fixed-joint", "0x3", "--twist", "0,0,0,0,0,0"],
+     "--fixed-joint: must be an integer"),
+    ("repeated option", ["--robot", W7, "--q", "0,0,0,0,0,0,0", "--q", "0,0,0,0,0,0,0"], "--q: given twice"),
 ]:
     rc, out, err = run(*args)
     check("armkin bad input: " + name, rc == 2 and out == "" and word in err, "rc=%d out=%r err=%r" % (rc, out, err))
+
+# --help: every option has a one-line description; a bad value prints its option's line, an unknown
+# option the list of options
+OPTIONS = ["--robot", "--q", "--fixed-joint", "--twist", "--velocity", "--ref", "--help"]
+rc, out, err = run("--help")
+lines = {l.split()[0]: l for l in out.splitlines() if l.startswith("  --")}
+check("armkin --help describes every option", rc == 0 and all(o in lines and len(lines[o].split()) >= 3
+                                                                for o in OPTIONS), out)
+rc, out, err = run("--robot", W7, "--q", "0,0,0,0,0,0,0", "--ref", "elbow")
+check("armkin bad value prints the option's line", rc == 2 and "\n  --ref tool|wrist " in err, err)
+rc, out, err = run("--robot", W7, "--q", "0,0,0,0,0,0,0", "--bogus", "1")
+check("armkin unknown option lists the options", rc == 2 and all(("  " + o) in err for o in OPTIONS), err)
 
 sys.exit(1 if fails else 0)
