@@ -78,6 +78,9 @@ $(foreach t,$(LCM_NET_TESTS),$(foreach v,double asan,$(eval $(call lcm_net_test,
 # it, plot_run.py draws it; the tools' command lines work.
 TEST_BUILD_EXTRA += $(LCM_JAR)
 TEST_LABELS += lcm-logger-roundtrip lcm-tools
+# armcmd's command line (--dry-run only: no network): strict values, repeated/unknown options, --help.
+TEST_LABELS += armcmd-cli
+TEST_CMD_armcmd-cli := python3 tools/armcmd/check_armcmd.py $(BUILD)/bin/armcmd
 TEST_CMD_lcm-logger-roundtrip := BUILD=$(BUILD) tools/netns-run tests/lcm/logger_roundtrip.sh
 TEST_CMD_lcm-tools := BUILD=$(BUILD) tools/netns-run tests/lcm/tools_check.sh
 

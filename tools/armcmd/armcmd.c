@@ -10,12 +10,18 @@
  *   armcmd [OPTIONS] pelvis hold|auto|X,Y,Z [--speed M_S]
  * OPTIONS: --lcm-url=URL (default $LCM_DEFAULT_URL, else udpm://239.255.76.67:7667?ttl=0),
  *          --dry-run (check and print, do not send), --joints N (arm size for the check, default 7)
+ * (armcmd --help: one line per option.) Options may come anywhere, as
+ * "--opt VALUE" or "--opt=VALUE", each at most once; numbers are decimal
+ * only (no hex, inf, nan, overflow or denormals) and integers are checked
+ * whole (--joints x is refused, not read as 0). A bad or repeated option is
+ * refused (exit 2) with its line of --help, an unknown one with the list.
  *
  * Positions in metres, angles in radians, speeds in m/s. --from makes the goal
  * a line (KIND_LINE) from that point; without it the line starts at the
  * current tool pose (KIND_POSE). The message is checked exactly as the
  * controller will check it (aw_check + lcm_link_check_*) before it is sent.
  */
+#include <errno.h>
 #include <lcm/lcm.h>
 #include <math.h>
 #include <stdio.h>
@@ -35,37 +41,176 @@ static int64_t wall_us(void)
     return (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000;
 }
 
+/* Where an option applies. */
+enum { V_ANY = 1, V_GOAL = 2, V_PELVIS = 4 };
+
+typedef enum {
+    O_LCM_URL,
+    O_DRY_RUN,
+    O_JOINTS,
+    O_HELP,
+    O_TO,
+    O_FROM,
+    O_QUAT,
+    O_SPEED,
+    O_FRAME,
+    O_LOOP,
+    O_FIXED_JOINT,
+    O_POLICY,
+    O_SINE,
+    O_ID,
+    N_OPTS
+} opt_id_t;
+
+/* The options, one line each: --help prints them all, a bad value prints its option's line. */
+typedef struct {
+    const char *name;
+    const char *arg; /* NULL: a flag without a value */
+    unsigned verbs;
+    const char *help;
+} opt_t;
+
+static const opt_t opts[N_OPTS] = {
+    [O_LCM_URL] = {"--lcm-url", "URL", V_ANY,
+                   "LCM URL to publish on (default $LCM_DEFAULT_URL, else udpm://239.255.76.67:7667?ttl=0)"},
+    [O_DRY_RUN] = {"--dry-run", NULL, V_ANY, "check the message and print it as CSV, do not send it"},
+    [O_JOINTS] = {"--joints", "N", V_ANY, "joints of the arm, for the fixed-joint check (integer 1..16, default 7)"},
+    [O_HELP] = {"--help", NULL, V_ANY, "print this help and exit"},
+    [O_TO] = {"--to", "X,Y,Z", V_GOAL, "goal: target tool position (m, in --frame); required"},
+    [O_FROM] = {"--from", "X,Y,Z", V_GOAL, "goal: line start (m); without it the line starts at the tool's pose"},
+    [O_QUAT] = {"--quat", "W,X,Y,Z", V_GOAL, "goal: target tool orientation, a unit quaternion (default 1,0,0,0)"},
+    [O_SPEED] = {"--speed", "M_S", V_GOAL | V_PELVIS, "goal, pelvis: speed along the line (m/s, > 0; default 0.05)"},
+    [O_FRAME] = {"--frame", "base|world|tool", V_GOAL, "goal: frame the positions are in (default base)"},
+    [O_LOOP] = {"--loop", "open|closed", V_GOAL, "goal: open- or closed-loop tracking (default closed)"},
+    [O_FIXED_JOINT] = {"--fixed-joint", "N", V_GOAL,
+                       "goal: index of the joint held fixed, 0..joints-1 (-1 = the controller's, default)"},
+    [O_POLICY] = {"--policy", "NAME", V_GOAL,
+                  "goal: hierarchy|fixed|sine|regions|fcc_oa|sjvem|mjac|ieo (default hierarchy)"},
+    [O_SINE] = {"--sine", "AMP_RAD,PERIOD_S", V_GOAL, "goal, policy sine: amplitude (rad) and period (s, > 0)"},
+    [O_ID] = {"--id", "N", V_GOAL, "goal: goal id, integer 0..2147483647 (default from the clock)"},
+};
+
+static void opt_line(FILE *f, const opt_t *o)
+{
+    char head[48];
+    snprintf(head, sizeof head, "%s%s%s", o->name, o->arg ? " " : "", o->arg ? o->arg : "");
+    fprintf(f, "  %-30s %s\n", head, o->help);
+}
+
+static void usage_text(FILE *f)
+{
+    fprintf(f, "usage: armcmd [OPTIONS] enable|idle|home|estop|reset\n"
+               "       armcmd [OPTIONS] goal --to X,Y,Z [GOAL OPTIONS]\n"
+               "       armcmd [OPTIONS] hold\n"
+               "       armcmd [OPTIONS] pelvis hold|auto|X,Y,Z [--speed M_S]\n"
+               "Sends one goal or operator command over LCM, checked first as the controller checks it.\n"
+               "Numbers are decimal (no hex, inf or nan); each option at most once.\n"
+               "options:\n");
+    for (int i = 0; i < N_OPTS; i++) {
+        opt_line(f, &opts[i]);
+    }
+}
+
 static int usage(void)
 {
-    fprintf(stderr,
-            "usage: armcmd [--lcm-url=URL] [--dry-run] [--joints N] enable|idle|home|estop|reset\n"
-            "       armcmd [...] goal --to X,Y,Z [--from X,Y,Z] [--quat W,X,Y,Z] [--speed M_S]\n"
-            "              [--frame base|world|tool] [--loop open|closed] [--fixed-joint N]\n"
-            "              [--policy hierarchy|fixed|sine|regions|fcc_oa|sjvem|mjac|ieo]\n"
-            "              [--sine AMPLITUDE_RAD,PERIOD_S] [--id N]\n"
-            "       armcmd [...] hold\n"
-            "       armcmd [...] pelvis hold|auto|X,Y,Z [--speed M_S]\n");
+    usage_text(stderr);
     return 2;
 }
 
-static int parse_vec(const char *s, double *out, int n)
+/* "armcmd: OPTION: message" and the option's line of --help; exit status 2. */
+static int bad_opt(opt_id_t id, const char *fmt, const char *value)
 {
-    int i;
-    char *end;
-    for (i = 0; i < n; i++) {
-        out[i] = strtod(s, &end);
-        if (end == s || !isfinite(out[i])) {
-            return -1;
-        }
-        s = end;
-        if (i < n - 1) {
-            if (*s != ',') {
-                return -1;
-            }
-            s++;
+    fprintf(stderr, "armcmd: %s: ", opts[id].name);
+    fprintf(stderr, fmt, value);
+    fputc('\n', stderr);
+    opt_line(stderr, &opts[id]);
+    return 2;
+}
+
+/* A decimal number only: [+-] digits [. digits] [e [+-] digits]; finite, no overflow or underflow. */
+static int strict_number(const char *s, size_t len, double *out)
+{
+    char tmp[64];
+    size_t i = 0;
+    int digits = 0;
+    if (len == 0 || len >= sizeof tmp) {
+        return -1;
+    }
+    if (s[i] == '+' || s[i] == '-') {
+        i++;
+    }
+    while (i < len && s[i] >= '0' && s[i] <= '9') {
+        i++;
+        digits++;
+    }
+    if (i < len && s[i] == '.') {
+        i++;
+        while (i < len && s[i] >= '0' && s[i] <= '9') {
+            i++;
+            digits++;
         }
     }
-    return *s == '\0' ? 0 : -1;
+    if (digits == 0) {
+        return -1;
+    }
+    if (i < len && (s[i] == 'e' || s[i] == 'E')) {
+        int ed = 0;
+        i++;
+        if (i < len && (s[i] == '+' || s[i] == '-')) {
+            i++;
+        }
+        while (i < len && s[i] >= '0' && s[i] <= '9') {
+            i++;
+            ed++;
+        }
+        if (ed == 0) {
+            return -1;
+        }
+    }
+    if (i != len) {
+        return -1;
+    }
+    memcpy(tmp, s, len);
+    tmp[len] = '\0';
+    errno = 0;
+    char *end;
+    double d = strtod(tmp, &end);
+    if (*end != '\0' || errno == ERANGE || !isfinite(d)) {
+        return -1; /* ERANGE: beyond the doubles, or a denormal like 5e-324 */
+    }
+    *out = d;
+    return 0;
+}
+
+/* Exactly n comma-separated decimal numbers. Returns 0 or -1. */
+static int parse_vec(const char *s, double *out, int n)
+{
+    for (int i = 0; i < n; i++) {
+        const char *comma = strchr(s, ',');
+        size_t len = comma ? (size_t)(comma - s) : strlen(s);
+        if ((i < n - 1) != (comma != NULL) || strict_number(s, len, &out[i]) != 0) {
+            return -1;
+        }
+        s = comma ? comma + 1 : s + len;
+    }
+    return 0;
+}
+
+/* A decimal integer lo..hi (no sign other than '-', no blanks, no hex). Returns 0 or -1. */
+static int parse_int(const char *s, long lo, long hi, long *out)
+{
+    const char *p = s + (*s == '-');
+    if (*p < '0' || *p > '9') {
+        return -1;
+    }
+    char *end;
+    errno = 0;
+    long v = strtol(s, &end, 10);
+    if (*end != '\0' || errno != 0 || v < lo || v > hi) {
+        return -1;
+    }
+    *out = v;
+    return 0;
 }
 
 static int lookup(const char *s, const char *const *names, int n)
@@ -79,6 +224,22 @@ static int lookup(const char *s, const char *const *names, int n)
     return -1;
 }
 
+/* The option named by arg ("--name" or "--name=value"; *value set for the latter), or N_OPTS. */
+static opt_id_t find_opt(const char *arg, const char **value)
+{
+    *value = NULL;
+    for (int i = 0; i < N_OPTS; i++) {
+        size_t n = strlen(opts[i].name);
+        if (strncmp(arg, opts[i].name, n) == 0 && (arg[n] == '\0' || arg[n] == '=')) {
+            if (arg[n] == '=') {
+                *value = arg + n + 1;
+            }
+            return (opt_id_t)i;
+        }
+    }
+    return N_OPTS;
+}
+
 int main(int argc, char **argv)
 {
     static const char *const cmds[] = {"", "enable", "idle", "home", "estop", "reset"};
@@ -88,28 +249,95 @@ int main(int argc, char **argv)
     lcm_link_config_t cfg;
     unsigned char buf[BUF_MAX];
     const char *verb = NULL;
-    int dry = 0, i, n = -1;
+    const char *val[N_OPTS] = {0};
+    int given[N_OPTS] = {0};
+    const char *pos[2];
+    int npos = 0, dry = 0, i, n = -1;
     lcm_link_channel_t ch = LCM_CH_COUNT;
     char host[64] = "armcmd";
     aw_reason_t r;
     aw_error_t err;
 
     lcm_link_config_default(&cfg);
-    for (i = 1; i < argc && argv[i][0] == '-'; i++) {
-        if (strncmp(argv[i], "--lcm-url=", 10) == 0) {
-            snprintf(cfg.url, sizeof cfg.url, "%s", argv[i] + 10);
-        } else if (strcmp(argv[i], "--dry-run") == 0) {
-            dry = 1;
-        } else if (strcmp(argv[i], "--joints") == 0 && i + 1 < argc) {
-            cfg.n_joints = atoi(argv[++i]);
+    /* every argument first: options (each at most once, anywhere), then the command and its target */
+    for (i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        if (strncmp(a, "--", 2) == 0) {
+            const char *v;
+            opt_id_t id = find_opt(a, &v);
+            if (id == N_OPTS) {
+                fprintf(stderr, "armcmd: %s: unknown option; the options are:\n", a);
+                for (int k = 0; k < N_OPTS; k++) {
+                    opt_line(stderr, &opts[k]);
+                }
+                return 2;
+            }
+            if (given[id]) {
+                return bad_opt(id, "given twice%s", "");
+            }
+            given[id] = 1;
+            if (opts[id].arg != NULL) {
+                if (v == NULL) {
+                    if (i + 1 >= argc) {
+                        return bad_opt(id, "needs a value%s", "");
+                    }
+                    v = argv[++i];
+                }
+            } else if (v != NULL) {
+                return bad_opt(id, "takes no value ('%s')", v);
+            }
+            val[id] = v;
+        } else if (npos < 2) {
+            pos[npos++] = a;
         } else {
+            fprintf(stderr, "armcmd: unexpected argument '%s'\n", a);
             return usage();
         }
     }
-    if (i >= argc) {
+    if (given[O_HELP]) {
+        usage_text(stdout);
+        return 0;
+    }
+    if (npos == 0) {
+        fprintf(stderr, "armcmd: no command given\n");
         return usage();
     }
-    verb = argv[i++];
+    verb = pos[0];
+    int is_cmd = lookup(verb, cmds, 6) > 0;
+    int is_goal = strcmp(verb, "goal") == 0 || strcmp(verb, "hold") == 0;
+    int is_pelvis = strcmp(verb, "pelvis") == 0;
+    if (!is_cmd && !is_goal && !is_pelvis) {
+        fprintf(stderr, "armcmd: unknown command '%s'\n", verb);
+        return usage();
+    }
+    unsigned mask = V_ANY | (is_goal ? V_GOAL : 0u) | (is_pelvis ? V_PELVIS : 0u);
+    for (int k = 0; k < N_OPTS; k++) {
+        if (given[k] && !(opts[k].verbs & mask)) {
+            return bad_opt((opt_id_t)k, "is not an option of '%s'", verb);
+        }
+    }
+    if (npos != (is_pelvis ? 2 : 1)) {
+        if (is_pelvis) {
+            fprintf(stderr, "armcmd: pelvis needs hold, auto or a target X,Y,Z\n");
+        } else {
+            fprintf(stderr, "armcmd: unexpected argument '%s' after %s\n", pos[1], verb);
+        }
+        return usage();
+    }
+    if (given[O_LCM_URL]) {
+        if (val[O_LCM_URL][0] == '\0' || strlen(val[O_LCM_URL]) >= sizeof cfg.url) {
+            return bad_opt(O_LCM_URL, "'%s' is empty or too long", val[O_LCM_URL]);
+        }
+        snprintf(cfg.url, sizeof cfg.url, "%s", val[O_LCM_URL]);
+    }
+    dry = given[O_DRY_RUN];
+    if (given[O_JOINTS]) {
+        long nj;
+        if (parse_int(val[O_JOINTS], 1, ARMLCM_JOINT_STATE_T_MAX_JOINTS, &nj) != 0) {
+            return bad_opt(O_JOINTS, "'%s' is not an integer 1..16", val[O_JOINTS]);
+        }
+        cfg.n_joints = (int)nj;
+    }
     {
         char h[40];
         if (gethostname(h, sizeof h) == 0) {
@@ -118,17 +346,16 @@ int main(int argc, char **argv)
         }
     }
 
-    if (lookup(verb, cmds, 6) > 0) {
-        armlcm_operator_command_t c = {.utime = wall_us(), .seq = (int32_t)(wall_us() % 1000000000), .command = (int8_t)lookup(verb, cmds, 6),
+    if (is_cmd) {
+        armlcm_operator_command_t c = {.utime = wall_us(),
+                                       .seq = (int32_t)(wall_us() % 1000000000),
+                                       .command = (int8_t)lookup(verb, cmds, 6),
                                        .source = host};
-        if (i != argc) {
-            return usage();
-        }
         ch = LCM_CH_OPERATOR_CMD;
         n = armlcm_operator_command_t_encode(buf, 0, BUF_MAX, &c);
-    } else if (strcmp(verb, "goal") == 0 || strcmp(verb, "hold") == 0) {
+    } else if (is_goal) {
         armlcm_cartesian_goal_t g;
-        int have_to = 0;
+        int k;
         memset(&g, 0, sizeof g);
         g.utime = wall_us();
         g.goal_id = (int32_t)(wall_us() / 1000 % 2000000000);
@@ -139,53 +366,68 @@ int main(int argc, char **argv)
         g.loop = ARMLCM_CARTESIAN_GOAL_T_LOOP_CLOSED;
         g.fixed_joint = ARMLCM_CARTESIAN_GOAL_T_FIXED_JOINT_AUTO;
         g.policy = ARMLCM_CARTESIAN_GOAL_T_POLICY_HIERARCHY;
-        for (; i < argc; i++) {
-            const char *o = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
-            int k;
-            if (!v) {
-                return usage();
-            }
-            i++;
-            if (strcmp(o, "--to") == 0 && parse_vec(v, g.target.position_m, 3) == 0) {
-                have_to = 1;
-            } else if (strcmp(o, "--from") == 0 && parse_vec(v, g.start.position_m, 3) == 0) {
-                g.kind = ARMLCM_CARTESIAN_GOAL_T_KIND_LINE;
-            } else if (strcmp(o, "--quat") == 0 && parse_vec(v, g.target.quat_wxyz, 4) == 0) {
-                memcpy(g.start.quat_wxyz, g.target.quat_wxyz, sizeof g.start.quat_wxyz);
-            } else if (strcmp(o, "--speed") == 0 && parse_vec(v, &g.speed_m_s, 1) == 0) {
-            } else if (strcmp(o, "--frame") == 0 && (k = lookup(v, frames, 3)) >= 0) {
-                g.frame = (int8_t)k;
-            } else if (strcmp(o, "--loop") == 0 && (k = lookup(v, loops, 2)) >= 0) {
-                g.loop = (int8_t)k;
-            } else if (strcmp(o, "--policy") == 0 && (k = lookup(v, policies, 8)) >= 0) {
-                g.policy = (int8_t)k;
-            } else if (strcmp(o, "--fixed-joint") == 0) {
-                double fj;
-                if (parse_vec(v, &fj, 1) != 0 || fj != floor(fj) || fj < -1 || fj > 15) {
-                    fprintf(stderr, "armcmd: --fixed-joint: a joint index 0..%d or -1\n", cfg.n_joints - 1);
-                    return 2;
-                }
-                g.fixed_joint = (int8_t)fj;
-            } else if (strcmp(o, "--sine") == 0) {
-                double as[2];
-                if (parse_vec(v, as, 2) != 0) {
-                    return usage();
-                }
-                g.sine_amplitude_rad = as[0];
-                g.sine_period_s = as[1];
-            } else if (strcmp(o, "--id") == 0) {
-                double id;
-                if (parse_vec(v, &id, 1) != 0 || id < 0 || id > 2147483647.0 || id != floor(id)) {
-                    return usage();
-                }
-                g.goal_id = (int32_t)id;
-            } else {
-                fprintf(stderr, "armcmd: bad option or value: %s %s\n", o, v);
-                return 2;
-            }
+        if (given[O_TO] && parse_vec(val[O_TO], g.target.position_m, 3) != 0) {
+            return bad_opt(O_TO, "'%s' is not 3 decimal numbers X,Y,Z", val[O_TO]);
         }
-        if (!have_to && g.kind != ARMLCM_CARTESIAN_GOAL_T_KIND_HOLD) {
+        if (given[O_FROM]) {
+            if (parse_vec(val[O_FROM], g.start.position_m, 3) != 0) {
+                return bad_opt(O_FROM, "'%s' is not 3 decimal numbers X,Y,Z", val[O_FROM]);
+            }
+            g.kind = ARMLCM_CARTESIAN_GOAL_T_KIND_LINE;
+        }
+        if (given[O_QUAT]) {
+            if (parse_vec(val[O_QUAT], g.target.quat_wxyz, 4) != 0) {
+                return bad_opt(O_QUAT, "'%s' is not 4 decimal numbers W,X,Y,Z", val[O_QUAT]);
+            }
+            memcpy(g.start.quat_wxyz, g.target.quat_wxyz, sizeof g.start.quat_wxyz);
+        }
+        if (given[O_SPEED] && parse_vec(val[O_SPEED], &g.speed_m_s, 1) != 0) {
+            return bad_opt(O_SPEED, "'%s' is not a decimal number (normal range: no overflow, no denormal)", val[O_SPEED]);
+        }
+        if (given[O_FRAME]) {
+            if ((k = lookup(val[O_FRAME], frames, 3)) < 0) {
+                return bad_opt(O_FRAME, "'%s' is not base, world or tool", val[O_FRAME]);
+            }
+            g.frame = (int8_t)k;
+        }
+        if (given[O_LOOP]) {
+            if ((k = lookup(val[O_LOOP], loops, 2)) < 0) {
+                return bad_opt(O_LOOP, "'%s' is not open or closed", val[O_LOOP]);
+            }
+            g.loop = (int8_t)k;
+        }
+        if (given[O_POLICY]) {
+            if ((k = lookup(val[O_POLICY], policies, 8)) < 0) {
+                return bad_opt(O_POLICY, "'%s' is not a policy", val[O_POLICY]);
+            }
+            g.policy = (int8_t)k;
+        }
+        if (given[O_FIXED_JOINT]) {
+            long fj;
+            if (parse_int(val[O_FIXED_JOINT], -1, ARMLCM_JOINT_STATE_T_MAX_JOINTS - 1, &fj) != 0) {
+                return bad_opt(O_FIXED_JOINT, "'%s' is not a joint index (an integer, -1 = the controller's)",
+                               val[O_FIXED_JOINT]);
+            }
+            g.fixed_joint = (int8_t)fj;
+        }
+        if (given[O_SINE]) {
+            double as[2];
+            if (parse_vec(val[O_SINE], as, 2) != 0) {
+                return bad_opt(O_SINE, "'%s' is not 2 decimal numbers AMPLITUDE_RAD,PERIOD_S", val[O_SINE]);
+            }
+            g.sine_amplitude_rad = as[0];
+            g.sine_period_s = as[1];
+        }
+        if (given[O_ID]) {
+            long id;
+            if (parse_int(val[O_ID], 0, 2147483647L, &id) != 0) {
+                return bad_opt(O_ID, "'%s' is not an integer 0..2147483647", val[O_ID]);
+            }
+            g.goal_id = (int32_t)id;
+        }
+        if (!given[O_TO] && g.kind != ARMLCM_CARTESIAN_GOAL_T_KIND_HOLD) {
             fprintf(stderr, "armcmd: goal needs --to X,Y,Z\n");
+            opt_line(stderr, &opts[O_TO]);
             return 2;
         }
         r = lcm_link_check_goal(&cfg, &g);
@@ -197,35 +439,27 @@ int main(int argc, char **argv)
         }
         ch = LCM_CH_GOAL;
         n = armlcm_cartesian_goal_t_encode(buf, 0, BUF_MAX, &g);
-    } else if (strcmp(verb, "pelvis") == 0) {
+    } else {
         armlcm_pelvis_command_t p;
+        const char *target = pos[1];
         memset(&p, 0, sizeof p);
         p.utime = wall_us();
         p.command_id = (int32_t)(wall_us() / 1000 % 2000000000);
         p.target.quat_wxyz[0] = 1;
         p.max_speed_m_s = 0.05;
         p.max_angular_speed_rad_s = 0.2;
-        if (i >= argc) {
-            return usage();
-        }
-        if (strcmp(argv[i], "hold") == 0) {
+        if (strcmp(target, "hold") == 0) {
             p.mode = ARMLCM_PELVIS_COMMAND_T_MODE_HOLD;
-        } else if (strcmp(argv[i], "auto") == 0) {
+        } else if (strcmp(target, "auto") == 0) {
             p.mode = ARMLCM_PELVIS_COMMAND_T_MODE_AUTO;
-        } else if (parse_vec(argv[i], p.target.position_m, 3) == 0) {
+        } else if (parse_vec(target, p.target.position_m, 3) == 0) {
             p.mode = ARMLCM_PELVIS_COMMAND_T_MODE_TARGET;
         } else {
+            fprintf(stderr, "armcmd: pelvis: '%s' is not hold, auto or 3 decimal numbers X,Y,Z\n", target);
             return usage();
         }
-        i++;
-        if (i + 1 < argc && strcmp(argv[i], "--speed") == 0) {
-            if (parse_vec(argv[i + 1], &p.max_speed_m_s, 1) != 0) {
-                return usage();
-            }
-            i += 2;
-        }
-        if (i != argc) {
-            return usage();
+        if (given[O_SPEED] && parse_vec(val[O_SPEED], &p.max_speed_m_s, 1) != 0) {
+            return bad_opt(O_SPEED, "'%s' is not a decimal number (normal range: no overflow, no denormal)", val[O_SPEED]);
         }
         r = lcm_link_check_pelvis(&cfg, &p);
         if (r != AW_OK) {
@@ -235,8 +469,6 @@ int main(int argc, char **argv)
         }
         ch = LCM_CH_PELVIS_CMD;
         n = armlcm_pelvis_command_t_encode(buf, 0, BUF_MAX, &p);
-    } else {
-        return usage();
     }
     if (n <= 0) {
         fprintf(stderr, "armcmd: encoding failed\n");
