@@ -1,6 +1,5 @@
 #include "app_body.h"
 
-#include <ini.h>
 #include <math.h>
 #include <string.h>
 #include <time.h>
@@ -94,7 +93,7 @@ int app_body_params_load(const char *path, app_body_params_t *p, char *err, size
     cfg_error_t e;
     cfg_error_init(&e, path, err, errlen);
     body_loader_t L = {&e, keys, (int)(sizeof keys / sizeof keys[0]), 0};
-    int ret = ini_parse(path, body_handler, &L);
+    int ret = cfg_ini_parse_file(path, body_handler, &L, &e);
     if (cfg_error_finish(&e, ret) != 0) {
         return -1;
     }

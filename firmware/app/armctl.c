@@ -921,6 +921,12 @@ int main(int argc, char **argv)
     app_params_default(&P, &model);
     const char *ctl_path = A.controller ? A.controller : (have_scn && scn.controller_path[0] ? scn.controller_path : NULL);
     if (ctl_path != NULL) {
+        /* the file as written first (the reader refuses a NUL, an overlong line, ... on the file's own
+           line); then the text with the scenario's overrides, which is what runs */
+        if (controller_config_load(ctl_path, &P.rp, err, sizeof err) != 0) {
+            fprintf(stderr, "armctl: %s\n", err);
+            return 2;
+        }
         size_t cap = 0;
         char *text = ini_patch_read_file(ctl_path, 8192, &cap);
         if (text == NULL) {

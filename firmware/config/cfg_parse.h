@@ -121,7 +121,7 @@ void cfg_error(cfg_error_t *e, const char *section, const char *key, const char 
 
 /**
  * Completes the error text as "<file>:<line>: [section] key: message" from
- * ini_parse's return value (the line of the first error, -1 cannot open,
+ * cfg_ini_parse_*'s return value (the line of the first error, -1 cannot open,
  * -2 out of memory, 0 none; a line of 0 with an error recorded means the
  * error is not tied to one line, e.g. a missing key). Returns 0 if no error.
  */
