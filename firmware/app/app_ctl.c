@@ -864,11 +864,11 @@ void app_ctl_set_safety(app_ctl_t *a, app_safety_t s, const char *text)
     snprintf(a->safety_text, sizeof a->safety_text, "%s", text ? text : "safety module");
 }
 
-void app_ctl_cycle(app_ctl_t *a, const real_t *q_meas, bool link_ok, app_cycle_out_t *out)
+/* The measurements in: the span of this cycle, the velocity estimate, the kinematics (ks) and the
+ * gravity torques. Returns whether the kinematics are valid; *dt_out is the span (s). */
+static bool cycle_measure(app_ctl_t *a, const real_t *q_meas, kin_state_t *ks, double *dt_out)
 {
-    char why[APP_REASON_LEN];
     int n = a->n;
-    a->cycle++;
     /* the time this cycle's measurement really spans: a host stall makes it several periods */
     double dt = a->dt_s;
     if (a->dt_meas_s > 0) {
@@ -883,15 +883,21 @@ void app_ctl_cycle(app_ctl_t *a, const real_t *q_meas, bool link_ok, app_cycle_o
     memcpy(a->qd_sp_prev, a->qd_sp, sizeof a->qd_sp_prev);
     a->tm_valid = false;
 
-    kin_state_t ks;
-    bool kin_ok = kinematics_compute(a->m, a->q, KIN_REF_TOOL, &ks) == KIN_OK;
+    bool kin_ok = kinematics_compute(a->m, a->q, KIN_REF_TOOL, ks) == KIN_OK;
     if (kin_ok) {
-        dynamics_gravity_torques(a->m, &ks, a->tau_g);
+        dynamics_gravity_torques(a->m, ks, a->tau_g);
         for (int i = 0; i < 3; i++) {
-            a->tool_p[i] = r_to_double(ks.tool.p.x[i]);
+            a->tool_p[i] = r_to_double(ks->tool.p.x[i]);
         }
     }
+    *dt_out = dt;
+    return kin_ok;
+}
 
+/* Faults from the measurements and the safety module, before anything moves. */
+static void cycle_checks(app_ctl_t *a, bool link_ok, bool kin_ok, double dt)
+{
+    char why[APP_REASON_LEN];
     /* the safety module has braked the arm (its broadcast): the safe state at once, in this cycle */
     if (a->safety_in == APP_SAFETY_ESTOP && a->sup.state != SUP_ESTOP && a->sup.state != SUP_INIT) {
         app_ctl_event(a, SUP_EV_ESTOP, APP_FAULT_SAFETY_ESTOP, a->safety_text);
@@ -917,9 +923,8 @@ void app_ctl_cycle(app_ctl_t *a, const real_t *q_meas, bool link_ok, app_cycle_o
         a->met.stalls++;
         a->met.stall_max_s = fmax(a->met.stall_max_s, dt);
     }
-    sup_output_t so = supervisor_output(&a->sup);
-    if (so.torque_enabled) {
-        for (int i = 0; i < n; i++) {
+    if (supervisor_output(&a->sup).torque_enabled) {
+        for (int i = 0; i < a->n; i++) {
             const chain_joint_t *j = &a->m->joint[i];
             double q = r_to_double(a->q[i]);
             double lim = a->p.limit_fault_margin_rad;
@@ -940,10 +945,14 @@ void app_ctl_cycle(app_ctl_t *a, const real_t *q_meas, bool link_ok, app_cycle_o
             }
         }
     }
+}
 
-    /* a goal's admission: its share of the cycle, then the verdict when it is ready */
+/* A goal's admission: its share of the cycle, then the verdict when it is ready. */
+static void cycle_admission(app_ctl_t *a)
+{
     if (a->admitting) {
         if (a->sup.state != SUP_HOLD && a->sup.state != SUP_ACTIVE) {
+            char why[APP_REASON_LEN];
             snprintf(why, sizeof why, "state %s", supervisor_state_name(a->sup.state));
             cancel_admission(a, why);
             cancel_queue(a, why);
@@ -955,88 +964,107 @@ void app_ctl_cycle(app_ctl_t *a, const real_t *q_meas, bool link_ok, app_cycle_o
             (void)admission_run(a, a->p.admission_work_per_cycle, reason, sizeof reason);
         }
     }
+}
 
-    so = supervisor_output(&a->sup);
-    bool active_line = false;
-    if (so.trajectory_enabled && a->homing) {
-        a->home_t_s += dt;
-        traj_sample_t smp;
-        traj_sample(&a->traj, r_from_double(a->home_t_s), &smp);
-        memcpy(a->q_sp, smp.q, sizeof(real_t) * (size_t)n);
-        memcpy(a->qd_sp, smp.qd, sizeof(real_t) * (size_t)n);
-        if (smp.done) {
-            a->homing = false;
-            memcpy(a->q_hold, a->q_sp, sizeof a->q_hold);
-            memset(a->qd_sp, 0, sizeof a->qd_sp);
-            app_ctl_event(a, SUP_EV_GOAL_DONE, APP_FAULT_NONE, "home reached");
-        }
-    } else if (so.trajectory_enabled && a->moving) {
-        redundancy_input_t in = {
-            .q_meas = a->q, .tau_ext_nm = NULL, .prox = a->n_prox > 0 ? a->prox : NULL, .n_prox = a->n_prox};
-        redundancy_setpoint_t sp;
-        a->gp.period_s = r_from_double(dt); /* the set-point advances by the time that really passed */
-        redundancy_error_t re = redundancy_step(a->m, &a->gp, &a->traj, &a->rst, &in, &sp, &a->tm);
-        a->tm_valid = true;
-        if (re != RED_OK) {
-            a->met.solver_stops++;
-            snprintf(why, sizeof why, "redundancy resolution stopped at path time %.3f s: %s",
-                     r_to_double(a->rst.path_time_s), redundancy_strerror(re));
-            memset(a->qd_sp, 0, sizeof a->qd_sp);
-            app_ctl_event(a, SUP_EV_FAULT, APP_FAULT_SOLVER, why);
-        } else {
-            memcpy(a->q_sp, sp.q, sizeof(real_t) * (size_t)n);
-            memcpy(a->qd_sp, sp.qd, sizeof(real_t) * (size_t)n);
-            active_line = true;
-            traj_sample_t smp;
-            traj_sample(&a->traj, a->rst.path_time_s, &smp);
-            for (int i = 0; i < 3; i++) {
-                a->desired_p[i] = r_to_double(smp.pose.p.x[i]);
-            }
-            double e2 = 0;
-            for (int i = 0; i < 3; i++) {
-                e2 += (a->desired_p[i] - a->tool_p[i]) * (a->desired_p[i] - a->tool_p[i]);
-            }
-            a->track_err_m = sqrt(e2);
-            a->path_err_m = app_segment_distance(a->tool_p, a->line_p0, a->line_p1);
-            if (a->p.tracking_fault_m > 0 && a->track_err_m > a->p.tracking_fault_m) {
-                snprintf(why, sizeof why, "tracking error %.1f mm over %.1f mm", a->track_err_m * 1e3,
-                         a->p.tracking_fault_m * 1e3);
-                app_ctl_event(a, SUP_EV_FAULT, APP_FAULT_TRACKING, why);
-                active_line = false;
-            } else if (r_ge(a->rst.path_time_s, traj_duration(&a->traj))) {
-                double vmax = 0;
-                for (int i = 0; i < n; i++) {
-                    vmax = fmax(vmax, fabs(r_to_double(a->qd_sp[i])));
-                }
-                if (a->settling) {
-                    a->settle_s += dt;
-                }
-                if ((a->settling && vmax < 5e-3) || (!a->settling && vmax < 2e-2) || a->settle_s > 2.0) {
-                    a->settling = false;
-                    goal_done(a);
-                } else if (!a->settling) {
-                    /* The line is done but a joint still moves (the redundant joint under a sine, Policy 2):
-                     * hold the end pose and let Policy 1 bring the redundant joint to rest within its
-                     * acceleration limit instead of stepping the set-point velocities to zero. */
-                    frame_t end = smp.pose;
-                    if (traj_hold(&a->traj, &end, R_ZERO) == TRAJ_OK) {
-                        app_goal_t g = a->goal;
-                        g.policy = APP_POLICY_FIXED;
-                        goal_params(a, &g, &a->gp);
-                        a->settling = true;
-                        a->settle_s = 0;
-                    } else {
-                        goal_done(a);
-                    }
-                }
-            }
-        }
-    } else if (so.torque_enabled) {
-        memcpy(a->q_sp, a->q_hold, sizeof a->q_sp);
+/* The operator's joint move (home), one sample further. */
+static void motion_home(app_ctl_t *a, double dt)
+{
+    a->home_t_s += dt;
+    traj_sample_t smp;
+    traj_sample(&a->traj, r_from_double(a->home_t_s), &smp);
+    memcpy(a->q_sp, smp.q, sizeof(real_t) * (size_t)a->n);
+    memcpy(a->qd_sp, smp.qd, sizeof(real_t) * (size_t)a->n);
+    if (smp.done) {
+        a->homing = false;
+        memcpy(a->q_hold, a->q_sp, sizeof a->q_hold);
         memset(a->qd_sp, 0, sizeof a->qd_sp);
+        app_ctl_event(a, SUP_EV_GOAL_DONE, APP_FAULT_NONE, "home reached");
     }
+}
 
-    so = supervisor_output(&a->sup);
+/*
+ * The line is at its end: done when the joints are at rest; if a joint still moves (the redundant
+ * joint under a sine, Policy 2) the end pose is held and Policy 1 brings the redundant joint to rest
+ * within its acceleration limit instead of stepping the set-point velocities to zero.
+ */
+static void line_end(app_ctl_t *a, const traj_sample_t *smp, double dt)
+{
+    double vmax = 0;
+    for (int i = 0; i < a->n; i++) {
+        vmax = fmax(vmax, fabs(r_to_double(a->qd_sp[i])));
+    }
+    if (a->settling) {
+        a->settle_s += dt;
+    }
+    if ((a->settling && vmax < 5e-3) || (!a->settling && vmax < 2e-2) || a->settle_s > 2.0) {
+        a->settling = false;
+        goal_done(a);
+    } else if (!a->settling) {
+        /* The line is done but a joint still moves (the redundant joint under a sine, Policy 2):
+         * hold the end pose and let Policy 1 bring the redundant joint to rest within its
+         * acceleration limit instead of stepping the set-point velocities to zero. */
+        frame_t end = smp->pose;
+        if (traj_hold(&a->traj, &end, R_ZERO) == TRAJ_OK) {
+            app_goal_t g = a->goal;
+            g.policy = APP_POLICY_FIXED;
+            goal_params(a, &g, &a->gp);
+            a->settling = true;
+            a->settle_s = 0;
+        } else {
+            goal_done(a);
+        }
+    }
+}
+
+/* One step of the running line (redundancy resolution, tracking check, its end). Returns whether
+ * the line produced this cycle's set-points. */
+static bool motion_line(app_ctl_t *a, double dt)
+{
+    char why[APP_REASON_LEN];
+    bool active_line = false;
+    redundancy_input_t in = {
+        .q_meas = a->q, .tau_ext_nm = NULL, .prox = a->n_prox > 0 ? a->prox : NULL, .n_prox = a->n_prox};
+    redundancy_setpoint_t sp;
+    a->gp.period_s = r_from_double(dt); /* the set-point advances by the time that really passed */
+    redundancy_error_t re = redundancy_step(a->m, &a->gp, &a->traj, &a->rst, &in, &sp, &a->tm);
+    a->tm_valid = true;
+    if (re != RED_OK) {
+        a->met.solver_stops++;
+        snprintf(why, sizeof why, "redundancy resolution stopped at path time %.3f s: %s",
+                 r_to_double(a->rst.path_time_s), redundancy_strerror(re));
+        memset(a->qd_sp, 0, sizeof a->qd_sp);
+        app_ctl_event(a, SUP_EV_FAULT, APP_FAULT_SOLVER, why);
+    } else {
+        memcpy(a->q_sp, sp.q, sizeof(real_t) * (size_t)a->n);
+        memcpy(a->qd_sp, sp.qd, sizeof(real_t) * (size_t)a->n);
+        active_line = true;
+        traj_sample_t smp;
+        traj_sample(&a->traj, a->rst.path_time_s, &smp);
+        for (int i = 0; i < 3; i++) {
+            a->desired_p[i] = r_to_double(smp.pose.p.x[i]);
+        }
+        double e2 = 0;
+        for (int i = 0; i < 3; i++) {
+            e2 += (a->desired_p[i] - a->tool_p[i]) * (a->desired_p[i] - a->tool_p[i]);
+        }
+        a->track_err_m = sqrt(e2);
+        a->path_err_m = app_segment_distance(a->tool_p, a->line_p0, a->line_p1);
+        if (a->p.tracking_fault_m > 0 && a->track_err_m > a->p.tracking_fault_m) {
+            snprintf(why, sizeof why, "tracking error %.1f mm over %.1f mm", a->track_err_m * 1e3,
+                     a->p.tracking_fault_m * 1e3);
+            app_ctl_event(a, SUP_EV_FAULT, APP_FAULT_TRACKING, why);
+            active_line = false;
+        } else if (r_ge(a->rst.path_time_s, traj_duration(&a->traj))) {
+            line_end(a, &smp, dt);
+        }
+    }
+    return active_line;
+}
+
+/* The servo torques from the set-points, or zero torque and the set-points following the arm. */
+static void cycle_servo(app_ctl_t *a, bool kin_ok, app_cycle_out_t *out)
+{
+    sup_output_t so = supervisor_output(&a->sup);
     out->torque_enabled = so.torque_enabled;
     out->pucks_idle = so.pucks_idle;
     if (so.torque_enabled) {
@@ -1052,6 +1080,27 @@ void app_ctl_cycle(app_ctl_t *a, const real_t *q_meas, bool link_ok, app_cycle_o
         servo_reset(&a->servo);
     }
     memcpy(out->tau_nm, a->tau, sizeof out->tau_nm);
+}
+
+void app_ctl_cycle(app_ctl_t *a, const real_t *q_meas, bool link_ok, app_cycle_out_t *out)
+{
+    a->cycle++;
+    kin_state_t ks;
+    double dt = a->dt_s;
+    bool kin_ok = cycle_measure(a, q_meas, &ks, &dt);
+    cycle_checks(a, link_ok, kin_ok, dt);
+    cycle_admission(a);
+    sup_output_t so = supervisor_output(&a->sup);
+    bool active_line = false;
+    if (so.trajectory_enabled && a->homing) {
+        motion_home(a, dt);
+    } else if (so.trajectory_enabled && a->moving) {
+        active_line = motion_line(a, dt);
+    } else if (so.torque_enabled) {
+        memcpy(a->q_sp, a->q_hold, sizeof a->q_sp);
+        memset(a->qd_sp, 0, sizeof a->qd_sp);
+    }
+    cycle_servo(a, kin_ok, out);
     update_metrics(a, active_line && !a->settling);
 }
 
