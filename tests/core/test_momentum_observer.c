@@ -1,0 +1,258 @@
+/*
+ * test_momentum_observer.c - the generalized-momentum residual
+ * (momentum_observer.h):
+ *   - at rest with the joints held (τ = g + e, the holder's torque −e), r
+ *     follows the exact discrete first-order response to −e (every build);
+ *   - on the WAM 7 driven by PD + gravity along a joint sine (RK4 plant of the
+ *     same rigid-body model, rotors included, torque held over each 2 ms
+ *     period), r stays near 0 in free motion and tracks a known external
+ *     joint torque pulse through the filter 1/(1 + s/K) (double builds: the
+ *     plant's integration needs double);
+ *   - bad input is refused and a non-finite rate leaves the state as it was.
+ */
+#include "test_support.h"
+
+#include <math.h>
+#include <string.h>
+
+#include "dynamics.h"
+#include "kinematics.h"
+#include "momentum_observer.h"
+#include "rigid_body_dynamics.h"
+
+#define DT 0.002
+#define GAIN 100.0
+
+static void init_obs(mobs_t *o, int n)
+{
+    real_t k[CHAIN_MAX_JOINTS];
+    for (int i = 0; i < n; i++) {
+        k[i] = r_from_double(GAIN);
+    }
+    assert_int_equal(mobs_init(o, n, r_from_double(DT), k), MOBS_OK);
+}
+
+static void test_held_at_rest(void **s)
+{
+    (void)s;
+    chain_model_t m;
+    ts_load_robot("wam7", &m);
+    const int n = m.n_joints;
+    real_t q[CHAIN_MAX_JOINTS], qd[CHAIN_MAX_JOINTS], g[CHAIN_MAX_JOINTS], tau[CHAIN_MAX_JOINTS], r[CHAIN_MAX_JOINTS];
+    const double e[7] = {1.5, -3.0, 0.8, 2.0, -0.4, 0.3, 0.1};
+    for (int i = 0; i < n; i++) {
+        q[i] = m.joint[i].home_rad;
+        qd[i] = R(0.0);
+    }
+    q[1] = R(-1.0);
+    q[3] = R(1.5);
+    kin_state_t ks;
+    assert_int_equal(kinematics_compute(&m, q, KIN_REF_TOOL, &ks), KIN_OK);
+    dynamics_gravity_torques(&m, &ks, g);
+    for (int i = 0; i < n; i++) {
+        tau[i] = r_add(g[i], r_from_double(e[i]));
+    }
+    mobs_t o;
+    init_obs(&o, n);
+    assert_int_equal(mobs_update(&o, &m, &ks, qd, tau, r), MOBS_OK);
+    for (int i = 0; i < n; i++) {
+        assert_near(r_to_double(r[i]), 0.0, 1e-12); /* the first update only captures p(0) */
+    }
+    for (int k = 1; k <= 200; k++) {
+        assert_int_equal(mobs_update(&o, &m, &ks, qd, tau, r), MOBS_OK);
+        double expect = 1.0 - pow(1.0 - GAIN * DT, k); /* r_k = r_{k-1} − K·dt·(e + r_{k-1}) */
+        for (int i = 0; i < n; i++) {
+            assert_near(r_to_double(r[i]), -e[i] * expect, TOL(1e-9, 1e-4, 5e-3));
+        }
+    }
+}
+
+static void test_bad_input(void **s)
+{
+    (void)s;
+    chain_model_t m;
+    ts_load_robot("wam7", &m);
+    mobs_t o;
+    real_t k[CHAIN_MAX_JOINTS];
+    for (int i = 0; i < 7; i++) {
+        k[i] = R(100.0);
+    }
+    assert_int_equal(mobs_init(&o, 0, R(0.002), k), MOBS_ERR_BAD_INPUT);
+    assert_int_equal(mobs_init(&o, 8, R(0.002), k), MOBS_ERR_BAD_INPUT);
+    assert_int_equal(mobs_init(&o, 7, R(0.0), k), MOBS_ERR_BAD_INPUT);
+    assert_int_equal(mobs_init(&o, 7, R(0.002), NULL), MOBS_ERR_BAD_INPUT);
+    k[3] = R(600.0); /* K·dt = 1.2 > 1: unstable */
+    assert_int_equal(mobs_init(&o, 7, R(0.002), k), MOBS_ERR_BAD_INPUT);
+    k[3] = R(0.0);
+    assert_int_equal(mobs_init(&o, 7, R(0.002), k), MOBS_ERR_BAD_INPUT);
+    k[3] = R(100.0);
+    assert_int_equal(mobs_init(&o, 7, R(0.002), k), MOBS_OK);
+    real_t q[7], qd[7], tau[7], r[7];
+    for (int i = 0; i < 7; i++) {
+        q[i] = m.joint[i].home_rad;
+        qd[i] = R(0.1);
+        tau[i] = R(1.0);
+    }
+    kin_state_t ks;
+    assert_int_equal(kinematics_compute(&m, q, KIN_REF_TOOL, &ks), KIN_OK);
+    assert_int_equal(mobs_update(&o, &m, &ks, qd, tau, r), MOBS_OK);
+    assert_int_equal(mobs_update(&o, &m, &ks, qd, tau, r), MOBS_OK);
+    mobs_t before = o;
+#if defined(REAL_FIXED)
+    qd[2] = r_from_raw(INT32_MAX);
+#else
+    qd[2] = R(NAN);
+#endif
+    assert_int_equal(mobs_update(&o, &m, &ks, qd, tau, r), MOBS_ERR_NOT_FINITE);
+    assert_memory_equal(&before, &o, sizeof o);
+    assert_int_equal(mobs_update(&o, &m, &ks, NULL, tau, r), MOBS_ERR_BAD_INPUT);
+    chain_model_t m4;
+    ts_load_robot("wam4", &m4);
+    assert_int_equal(mobs_update(&o, &m4, &ks, qd, tau, r), MOBS_ERR_BAD_INPUT);
+    assert_string_equal(mobs_strerror(MOBS_ERR_NOT_FINITE), "a rate, torque or dynamics term is not finite");
+}
+
+#if defined(REAL_DOUBLE)
+/* q̈ of the model: (M + D)⁻¹(τ + τ_ext − C·q̇ − g) */
+static void accel(const chain_model_t *m, const double *q, const double *qd, const double *tau, double *qdd)
+{
+    const int n = m->n_joints;
+    kin_state_t ks;
+    assert_int_equal(kinematics_compute(m, q, KIN_REF_TOOL, &ks), KIN_OK);
+    rbd_mat_t M;
+    rbd_mass_matrix(m, &ks, true, &M);
+    double zero[CHAIN_MAX_JOINTS] = {0}, h[CHAIN_MAX_JOINTS], A[CHAIN_MAX_JOINTS][CHAIN_MAX_JOINTS + 1];
+    rbd_inverse_dynamics(m, &ks, qd, zero, true, h);
+    for (int i = 0; i < n; i++) {
+        for (int j = 0; j < n; j++) {
+            A[i][j] = M.a[i][j];
+        }
+        A[i][n] = tau[i] - h[i];
+    }
+    for (int c = 0; c < n; c++) { /* SPD: no pivoting needed */
+        for (int r = c + 1; r < n; r++) {
+            double f = A[r][c] / A[c][c];
+            for (int k = c; k <= n; k++) {
+                A[r][k] -= f * A[c][k];
+            }
+        }
+    }
+    for (int r = n - 1; r >= 0; r--) {
+        double s = A[r][n];
+        for (int k = r + 1; k < n; k++) {
+            s -= A[r][k] * qdd[k];
+        }
+        qdd[r] = s / A[r][r];
+    }
+}
+
+static void test_tracks_known_torque_in_motion(void **s)
+{
+    (void)s;
+    chain_model_t m;
+    ts_load_robot("wam7", &m);
+    const int n = m.n_joints;
+    double q[7] = {0.0, -0.8, 0.0, 1.6, 0.0, 0.5, 0.0}, qd[7] = {0};
+    const double q0[7] = {0.0, -0.8, 0.0, 1.6, 0.0, 0.5, 0.0};
+    const double amp[7] = {0.5, 0.4, 0.6, 0.5, 0.8, 0.6, 0.8}; /* rad */
+    double kp[7], kd[7]; /* PD at 6 Hz, damping ratio 0.8, scaled by M's diagonal at q0 */
+    {
+        kin_state_t ks0;
+        assert_int_equal(kinematics_compute(&m, q0, KIN_REF_TOOL, &ks0), KIN_OK);
+        rbd_mat_t M0;
+        rbd_mass_matrix(&m, &ks0, true, &M0);
+        const double wn = 2 * M_PI * 6;
+        for (int i = 0; i < n; i++) {
+            kp[i] = M0.a[i][i] * wn * wn;
+            kd[i] = 2 * 0.8 * wn * M0.a[i][i];
+        }
+    }
+    const double text[7] = {2.0, -3.0, 1.5, 2.5, -0.4, 0.3, 0.1}; /* N·m, during [1.0, 1.6) s */
+    mobs_t o;
+    init_obs(&o, n);
+    double free_max = 0, track_max = 0, last_err = 0;
+    const double w = 2.0 * M_PI * 0.5;
+    for (int k = 0; k < 1250; k++) { /* 2.5 s */
+        double t = k * DT;
+        kin_state_t ks;
+        assert_int_equal(kinematics_compute(&m, q, KIN_REF_TOOL, &ks), KIN_OK);
+        double g[7], tau[7] = {0}, r[7];
+        dynamics_gravity_torques(&m, &ks, g);
+        for (int i = 0; i < n; i++) {
+            double qdes = q0[i] + amp[i] * sin(w * t), qddes = amp[i] * w * cos(w * t);
+            tau[i] = g[i] + kp[i] * (qdes - q[i]) + kd[i] * (qddes - qd[i]);
+        }
+        static double tau_prev[7];
+        if (k == 0) {
+            memcpy(tau_prev, tau, sizeof tau);
+        }
+        assert_int_equal(mobs_update(&o, &m, &ks, qd, tau_prev, r), MOBS_OK);
+        memcpy(tau_prev, tau, sizeof tau);
+        /* the reference: τ_ext through 1/(1 + s/K) */
+        for (int i = 0; i < n; i++) {
+            double ref = 0;
+            if (t > 1.6) {
+                ref = text[i] * (1 - exp(-GAIN * 0.6)) * exp(-GAIN * (t - 1.6));
+            } else if (t > 1.0) {
+                ref = text[i] * (1 - exp(-GAIN * (t - 1.0)));
+            }
+            double err = fabs(r[i] - ref);
+            if (t < 1.0 || t > 2.0) {
+                free_max = fmax(free_max, fabs(r[i]));
+            } else {
+                track_max = fmax(track_max, err);
+            }
+            if (t > 1.55 && t < 1.6) {
+                last_err = fmax(last_err, err);
+            }
+        }
+        /* the plant over one period, RK4 in 4 substeps, torque held */
+        double te[7];
+        for (int i = 0; i < n; i++) {
+            te[i] = tau[i] + ((t >= 1.0 - 1e-9 && t < 1.6 - 1e-9) ? text[i] : 0.0);
+        }
+        const double hh = DT / 4;
+        for (int sub = 0; sub < 4; sub++) {
+            double k1q[7], k1v[7], k2q[7], k2v[7], k3q[7], k3v[7], k4q[7], k4v[7], qa[7], va[7];
+            memcpy(k1q, qd, sizeof qd);
+            accel(&m, q, qd, te, k1v);
+            for (int i = 0; i < n; i++) {
+                qa[i] = q[i] + 0.5 * hh * k1q[i], va[i] = qd[i] + 0.5 * hh * k1v[i];
+            }
+            memcpy(k2q, va, sizeof va);
+            accel(&m, qa, va, te, k2v);
+            for (int i = 0; i < n; i++) {
+                qa[i] = q[i] + 0.5 * hh * k2q[i], va[i] = qd[i] + 0.5 * hh * k2v[i];
+            }
+            memcpy(k3q, va, sizeof va);
+            accel(&m, qa, va, te, k3v);
+            for (int i = 0; i < n; i++) {
+                qa[i] = q[i] + hh * k3q[i], va[i] = qd[i] + hh * k3v[i];
+            }
+            memcpy(k4q, va, sizeof va);
+            accel(&m, qa, va, te, k4v);
+            for (int i = 0; i < n; i++) {
+                q[i] += hh / 6 * (k1q[i] + 2 * k2q[i] + 2 * k3q[i] + k4q[i]);
+                qd[i] += hh / 6 * (k1v[i] + 2 * k2v[i] + 2 * k3v[i] + k4v[i]);
+            }
+        }
+    }
+    print_message("observer vs model plant: free |r| max %.4f N·m, tracking error max %.4f N·m, settled %.4f N·m\n",
+                  free_max, track_max, last_err);
+    assert_true(free_max < 0.02); /* N·m: discretisation only (joint rates up to 2.5 rad/s) */
+    assert_true(last_err < 0.01); /* settled on the pulse */
+    assert_true(track_max < 0.25); /* includes the step edges, where the sample instant matters */
+}
+#endif
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_held_at_rest),
+        cmocka_unit_test(test_bad_input),
+#if defined(REAL_DOUBLE)
+        cmocka_unit_test(test_tracks_known_torque_in_motion),
+#endif
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
