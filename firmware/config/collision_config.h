@@ -7,8 +7,9 @@
  *   [collision]  robot = <name of the chain model>, n_joints = 1..7,
  *                influence_radius_m = (0, 1]   distances beyond it are not computed
  *   [shapeN]     N = 1..COLL_MAX_SHAPES, numbered without gaps
- *                link = 0..n_joints   0: fixed to the base frame (e.g. the humanoid's torso, which is
- *                                     then an obstacle for every link); i: moves with DH frame i
+ *                link = 0..n_joints   0: fixed in the base frame, the frame kinematics.h expresses its
+ *                                     frames in (not DH frame 0), e.g. the humanoid's torso, which is
+ *                                     then an obstacle for every link; i: moves with DH frame i
  *                type = sphere | capsule | box | cylinder
  *                sphere:   center_m = x, y, z; radius_m
  *                capsule:  p0_m, p1_m (segment ends); radius_m
