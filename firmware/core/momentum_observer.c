@@ -59,9 +59,8 @@ mobs_error_t mobs_update(mobs_t *o, const chain_model_t *m, const kin_state_t *k
     rbd_mat_t M;
     real_t p[CHAIN_MAX_JOINTS], ctq[CHAIN_MAX_JOINTS], g[CHAIN_MAX_JOINTS], beta[CHAIN_MAX_JOINTS];
     real_t z[CHAIN_MAX_JOINTS], r[CHAIN_MAX_JOINTS];
-    rbd_mass_matrix(m, ks, true, &M);
+    rbd_mass_matrix_and_ctq(m, ks, qd, &M, ctq);
     rbd_mat_mul_vec(&M, qd, p);
-    rbd_coriolis_transpose_qd(m, ks, qd, ctq);
     dynamics_gravity_torques(m, ks, g);
     for (int i = 0; i < n; i++) {
         beta[i] = r_sub(ctq[i], g[i]);

@@ -118,14 +118,9 @@ void rbd_mat_mul_vec(const rbd_mat_t *a, const real_t *x, real_t *y)
     }
 }
 
-void rbd_mass_matrix(const chain_model_t *m, const kin_state_t *ks, bool with_rotor, rbd_mat_t *M)
+/* M from the links' spatial inertias li and the joint axes S (CRBA). */
+static void crba(const chain_model_t *m, int n, const sinertia_t *li, const sv_t *S, bool with_rotor, rbd_mat_t *M)
 {
-    const int n = ks->n;
-    sv_t S[CHAIN_MAX_JOINTS];
-    M->n = n;
-    for (int i = 1; i <= n; i++) {
-        S[i - 1] = joint_axis(ks, i);
-    }
     sinertia_t comp;
     comp.mass = R_ZERO;
     comp.h = vec3_zero();
@@ -133,9 +128,9 @@ void rbd_mass_matrix(const chain_model_t *m, const kin_state_t *ks, bool with_ro
     for (int r = 0; r < 3; r++) {
         comp.J.m[r][r] = R_ZERO;
     }
+    M->n = n;
     for (int j = n; j >= 1; j--) {
-        sinertia_t lj = link_inertia(m, ks, j);
-        si_add(&comp, &lj);
+        si_add(&comp, &li[j - 1]);
         sv_t F = si_apply(&comp, S[j - 1]);
         for (int i = 1; i <= j; i++) {
             real_t v = sv_dot(S[i - 1], F);
@@ -148,22 +143,54 @@ void rbd_mass_matrix(const chain_model_t *m, const kin_state_t *ks, bool with_ro
     }
 }
 
-void rbd_coriolis_transpose_qd(const chain_model_t *m, const kin_state_t *ks, const real_t *qd, real_t *out)
+/* Cᵀq̇ from li and S: (V_i × S_i)·H_i. */
+static void ctq(int n, const sinertia_t *li, const sv_t *S, const real_t *qd, real_t *out)
 {
-    const int n = ks->n;
-    sv_t S[CHAIN_MAX_JOINTS], V[CHAIN_MAX_JOINTS];
+    sv_t V[CHAIN_MAX_JOINTS];
     sv_t acc = sv_zero();
     for (int i = 1; i <= n; i++) {
-        S[i - 1] = joint_axis(ks, i);
         acc = sv_add(acc, sv_scale(S[i - 1], qd[i - 1]));
         V[i - 1] = acc;
     }
     sv_t H = sv_zero(); /* momentum of links i..n */
     for (int i = n; i >= 1; i--) {
-        sinertia_t li = link_inertia(m, ks, i);
-        H = sv_add(H, si_apply(&li, V[i - 1]));
+        H = sv_add(H, si_apply(&li[i - 1], V[i - 1]));
         out[i - 1] = sv_dot(sv_crm(V[i - 1], S[i - 1]), H);
     }
+}
+
+static void links_and_axes(const chain_model_t *m, const kin_state_t *ks, sinertia_t *li, sv_t *S)
+{
+    for (int i = 1; i <= ks->n; i++) {
+        li[i - 1] = link_inertia(m, ks, i);
+        S[i - 1] = joint_axis(ks, i);
+    }
+}
+
+void rbd_mass_matrix(const chain_model_t *m, const kin_state_t *ks, bool with_rotor, rbd_mat_t *M)
+{
+    sinertia_t li[CHAIN_MAX_JOINTS];
+    sv_t S[CHAIN_MAX_JOINTS];
+    links_and_axes(m, ks, li, S);
+    crba(m, ks->n, li, S, with_rotor, M);
+}
+
+void rbd_coriolis_transpose_qd(const chain_model_t *m, const kin_state_t *ks, const real_t *qd, real_t *out)
+{
+    sinertia_t li[CHAIN_MAX_JOINTS];
+    sv_t S[CHAIN_MAX_JOINTS];
+    links_and_axes(m, ks, li, S);
+    ctq(ks->n, li, S, qd, out);
+}
+
+void rbd_mass_matrix_and_ctq(const chain_model_t *m, const kin_state_t *ks, const real_t *qd, rbd_mat_t *M,
+                             real_t *ctq_out)
+{
+    sinertia_t li[CHAIN_MAX_JOINTS];
+    sv_t S[CHAIN_MAX_JOINTS];
+    links_and_axes(m, ks, li, S);
+    crba(m, ks->n, li, S, true, M);
+    ctq(ks->n, li, S, qd, ctq_out);
 }
 
 real_t rbd_kinetic_energy(const chain_model_t *m, const kin_state_t *ks, const real_t *qd)

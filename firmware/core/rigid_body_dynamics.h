@@ -53,6 +53,13 @@ void rbd_mass_matrix(const chain_model_t *m, const kin_state_t *ks, bool with_ro
  */
 void rbd_coriolis_transpose_qd(const chain_model_t *m, const kin_state_t *ks, const real_t *qd, real_t *out);
 
+/**
+ * Both of the above (M with the rotors, and Cᵀq̇) from one pass over the links' inertias: what
+ * the momentum observer needs each cycle, cheaper than the two calls.
+ */
+void rbd_mass_matrix_and_ctq(const chain_model_t *m, const kin_state_t *ks, const real_t *qd, rbd_mat_t *M,
+                             real_t *ctq_out);
+
 /** Kinetic energy T = ½·q̇ᵀ(M + diag(I_r))q̇ (J), summed link by link (not through M). */
 real_t rbd_kinetic_energy(const chain_model_t *m, const kin_state_t *ks, const real_t *qd);
 

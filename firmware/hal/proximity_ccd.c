@@ -209,24 +209,16 @@ int prox_pair(const coll_shape_t *link, const coll_shape_t *obstacle, const prox
     ccd.support2 = ccd_support;
     ccd.max_iterations = p->max_iterations;
     ccd.epa_tolerance = p->epa_tolerance;
-    ccd_real_t depth;
-    ccd_vec3_t dir, pos;
-    int r = ccdGJKPenetration(&a, &b, &ccd, &depth, &dir, &pos);
-    if (r == -1) {
-        return 0; /* no intersection of the inflated link: farther than rho */
+    /* libccd's GJK decides whether the link inflated by rho meets the obstacle (distance < rho) */
+    if (!ccdGJKIntersect(&a, &b, &ccd)) {
+        return 0;
     }
-    if (r != 0) {
-        return -1;
-    }
-    double u[3] = {-dir.v[0], -dir.v[1], -dir.v[2]}; /* libccd's dir points from obj1 (link) to obj2 */
+    /* a start direction for the alternating projections: from the obstacle's centre towards the link's */
+    double u[3];
+    memcpy(u, dc, sizeof u);
     double nu = norm3(u);
-    if (!(nu > 0) || !isfinite(nu)) {
-        /* touching at the inflated surface exactly (depth 0, no direction): fall back to the centres */
-        memcpy(u, dc, sizeof u);
-        nu = norm3(u);
-        if (!(nu > 0)) {
-            u[0] = 0, u[1] = 0, u[2] = 1, nu = 1;
-        }
+    if (!(nu > 0)) {
+        u[0] = 0, u[1] = 0, u[2] = 1, nu = 1;
     }
     for (int i = 0; i < 3; i++) {
         u[i] /= nu;
@@ -298,7 +290,19 @@ int prox_pair(const coll_shape_t *link, const coll_shape_t *obstacle, const prox
         }
         gap = nv - sweep_radius(link) - sweep_radius(obstacle);
     } else {
-        /* the cores overlap: EPA's depth and direction of the inflated pair */
+        /* the cores overlap (deeper than r_L + r_B): libccd's EPA depth and direction of the inflated pair */
+        ccd_real_t depth;
+        ccd_vec3_t dir, pos;
+        if (ccdGJKPenetration(&a, &b, &ccd, &depth, &dir, &pos) != 0) {
+            return -1;
+        }
+        double nd = sqrt(dir.v[0] * dir.v[0] + dir.v[1] * dir.v[1] + dir.v[2] * dir.v[2]);
+        if (!(nd > 0) || !isfinite(nd)) {
+            return -1;
+        }
+        for (int i = 0; i < 3; i++) {
+            u[i] = -dir.v[i] / nd; /* libccd's dir points from obj1 (the link) to obj2 */
+        }
         gap = p->influence_m - (double)depth;
     }
     if (!(gap < p->influence_m)) {

@@ -196,6 +196,15 @@ static void coriolis_case(const char *robot)
         /* Cᵀq̇ vs ∂T/∂q (central differences, h = 1e-6 rad) */
         real_t ctq[CHAIN_MAX_JOINTS];
         rbd_coriolis_transpose_qd(&m, &ks, qdr, ctq);
+        rbd_mat_t Mb;
+        real_t ctqb[CHAIN_MAX_JOINTS];
+        rbd_mass_matrix_and_ctq(&m, &ks, qdr, &Mb, ctqb); /* the observer's one-pass form: the same numbers */
+        rbd_mat_t Ma;
+        rbd_mass_matrix(&m, &ks, true, &Ma);
+        for (int a = 0; a < n; a++) {
+            assert_memory_equal(Ma.a[a], Mb.a[a], sizeof(real_t) * (size_t)n);
+        }
+        assert_memory_equal(ctq, ctqb, sizeof(real_t) * (size_t)n);
         double dT[CHAIN_MAX_JOINTS];
         for (int i = 0; i < n; i++) {
             double qp[CHAIN_MAX_JOINTS], qm[CHAIN_MAX_JOINTS];
