@@ -403,7 +403,7 @@ int prox_compute(const coll_model_t *c, const kin_state_t *ks, const coll_shape_
     s.found = nf;
     int n = nf < cap ? nf : cap;
     for (int i = 0; i < n; i++) {
-        const prox_pair_t *pr = &f[i].pair;
+        const prox_pair_t *pr = &f[i].pair; /* cppcheck-suppress uninitvar ; f[0..nf-1] are written above */
         out[i].link = f[i].link;
         out[i].point_m = vec3_make(r_from_double(pr->link_point_m[0]), r_from_double(pr->link_point_m[1]),
                                    r_from_double(pr->link_point_m[2]));

@@ -213,7 +213,7 @@ static void test_tracks_known_torque_in_motion(void **s)
         }
         const double hh = DT / 4;
         for (int sub = 0; sub < 4; sub++) {
-            double k1q[7], k1v[7], k2q[7], k2v[7], k3q[7], k3v[7], k4q[7], k4v[7], qa[7], va[7];
+            double k1q[7], k1v[7], k2q[7], k2v[7], k3q[7], k3v[7], k4q[7], k4v[7], qa[7] = {0}, va[7] = {0};
             memcpy(k1q, qd, sizeof qd);
             accel(&m, q, qd, te, k1v);
             for (int i = 0; i < n; i++) {

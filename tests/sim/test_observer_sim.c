@@ -151,7 +151,9 @@ static void run(double pole_rad, double gain, int rotors, obs_run_t *out)
             }
             out->tool_speed_max = fmax(out->tool_speed_max, sqrt(v));
         }
-        memcpy(tool_prev, ks.tool.p.x, sizeof tool_prev);
+        for (int i = 0; i < 3; i++) {
+            tool_prev[i] = ks.tool.p.x[i];
+        }
         if (k > 0) {
             double rmax = 0;
             for (int i = 0; i < n; i++) {
