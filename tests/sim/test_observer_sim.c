@@ -15,13 +15,17 @@
  *   contact run: a static pole in the elbow's sweep; RMS of τ̂_ext − τ_ext
  *     over the cycles in contact, all joints pooled (issue 17: ≤ 0.5 N·m), and
  *     max |τ̂_ext| in free motion before the contact and 100 ms after it.
- * The figures are printed; the asserts are the issue's bars.
+ *   encoders: the same with q quantised to the WAM's encoders and q̇ from the controller's
+ *     velocity filter, at K = 50/s and 100/s;
+ *   rigid model: the WAM with its rotor inertias zeroed in both, where the observer is exact.
+ * Also M(q) against ODE's own mass matrix. The figures are printed (docs/obstacles.md §1).
  */
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
 
 #include "dynamics.h"
+#include "filter.h"
 #include "kinematics.h"
 #include "momentum_observer.h"
 #include "rigid_body_dynamics.h"
@@ -77,7 +81,13 @@ static void desired(double t, double *q, double *qd)
 }
 
 /* pole_rad < 0: no obstacle; else a pole where the elbow passes at q1 = Q0[0] + pole_rad */
-static void run(double pole_rad, double gain, int rotors, obs_run_t *out)
+/* Joint position resolution of the WAM's encoders: 4096 counts per motor revolution [MAN] through the
+ * joint-to-motor ratios of config/robots/wam7.ini [transmission] (the differentials' dominant entries). */
+static const double GEAR[7] = {42.0, 28.25, 16.8155, 18.0, 9.7, 9.7, 14.93};
+
+/* encoder = 1: the observer sees q quantised to the encoders and q̇ from the controller's velocity
+ * filter (filter.h, libbarrett's 180 rad/s), as armctl would; 0: the world's exact joint state. */
+static void run(double pole_rad, double gain, int rotors, int encoder, obs_run_t *out)
 {
     chain_model_t m;
     sim_world_t *w = make_world(&m, rotors);
@@ -121,6 +131,8 @@ static void run(double pole_rad, double gain, int rotors, obs_run_t *out)
     }
     assert_int_equal(mobs_init(&o, n, PERIOD, gains), MOBS_OK);
     double tau_prev[7] = {0}, q[7], qd[7], tool_prev[3] = {0};
+    velocity_filter_t vf;
+    assert_true(velocity_filter_init(&vf, n, PERIOD, 180.0));
     double sq = 0, sq_settled = 0, sq_filt = 0, last_contact_t = -1, first_contact_t = -1, onset_t = -1;
     double gtf[7] = {0};
     int n_settled = 0;
@@ -133,6 +145,14 @@ static void run(double pole_rad, double gain, int rotors, obs_run_t *out)
     for (int k = 0; k < cycles; k++) {
         double t = k * PERIOD;
         sim_world_get_state(w, q, qd);
+        if (encoder) {
+            for (int i = 0; i < n; i++) {
+                double res = 2 * M_PI / (4096.0 * GEAR[i]);
+                q[i] = res * floor(q[i] / res + 0.5);
+            }
+            const double *f = velocity_filter_update(&vf, q);
+            memcpy(qd, f, sizeof(double) * (size_t)n);
+        }
         kin_state_t ks;
         assert_int_equal(kinematics_compute(&m, q, KIN_REF_TOOL, &ks), KIN_OK);
         double r[7], g[7], tau[7] = {0}, qdes[7], qddes[7];
@@ -224,16 +244,85 @@ static void print_run(const char *what, const obs_run_t *r)
                   r->err_rms_filtered_nm, r->free_max_nm, r->detect_ms);
 }
 
+/* M(q) of the core (CRBA) against ODE's own mass matrix (sim_world_mass_matrix, from the world's
+ * bodies) and g(q) against the world's gravity torques, at random configurations, WAM 7 and 4. */
+static void mass_matrix_vs_ode(const char *robot)
+{
+    chain_model_t m;
+    char err[512], path[64];
+    sim_config_t c;
+    ts_load_robot(robot, &m);
+    snprintf(path, sizeof path, "config/sim/%s.ini", robot);
+    assert_int_equal(sim_config_load(path, m.n_joints, &c, err, sizeof err), 0);
+    sim_world_t *w = sim_world_create(&m, &c, err, sizeof err);
+    assert_non_null(w);
+    const int n = m.n_joints;
+    ts_rng_t rng;
+    ts_rng_seed(&rng, 99);
+    double worst = 0;
+    for (int t = 0; t < 50; t++) {
+        real_t qr[CHAIN_MAX_JOINTS];
+        ts_random_q(&rng, &m, 0.05, qr);
+        assert_int_equal(sim_world_set_q(w, qr), 0);
+        double Mo[SIM_MAX_JOINTS * SIM_MAX_JOINTS], go[SIM_MAX_JOINTS], g[CHAIN_MAX_JOINTS];
+        sim_world_mass_matrix(w, 1, Mo);
+        sim_world_gravity(w, go);
+        kin_state_t ks;
+        assert_int_equal(kinematics_compute(&m, qr, KIN_REF_TOOL, &ks), KIN_OK);
+        rbd_mat_t M;
+        rbd_mass_matrix(&m, &ks, true, &M);
+        dynamics_gravity_torques(&m, &ks, g);
+        for (int a = 0; a < n; a++) {
+            for (int b = 0; b < n; b++) {
+                worst = fmax(worst, fabs(M.a[a][b] - Mo[a * n + b]));
+                assert_near(M.a[a][b], Mo[a * n + b], 1e-12);
+            }
+            assert_near(g[a], go[a], 1e-9);
+        }
+    }
+    print_message("%s: M(q) against ODE's mass matrix, max |difference| %.2e kg.m^2 over 50 configurations\n", robot,
+                  worst);
+    sim_world_destroy(w);
+}
+
+static void test_mass_matrix_vs_ode(void **s)
+{
+    (void)s;
+    mass_matrix_vs_ode("wam7");
+    mass_matrix_vs_ode("wam4");
+}
+
 /* Free motion at 0.55 m/s: the residual is the model error only. */
 static void test_free_motion(void **s)
 {
     (void)s;
     obs_run_t r;
-    run(-1, 100.0, 1, &r);
+    run(-1, 100.0, 1, 0, &r);
     print_run("free, K = 100/s", &r);
     assert_int_equal(r.contact_cycles, 0);
     assert_true(r.tool_speed_max > 0.45);
     assert_true(r.free_max_nm <= 0.05); /* issue 17 asks ≤ 1.0 N·m (ext_torque_free_max_nm); measured 0.003 */
+}
+
+/* As the controller would see it: encoder-quantised q, filtered q̇. The quantisation's velocity
+ * noise reaches r as K·M·δq̇ (measured free max: 0.16 / 0.41 / 0.84 / 1.63 N·m at K = 10 / 25 / 50 /
+ * 100 1/s), so K = 50/s is the largest gain that keeps the issue's 1.0 N·m. */
+static void test_encoders(void **s)
+{
+    (void)s;
+    obs_run_t r;
+    run(-1, 50.0, 1, 1, &r);
+    print_run("free, encoders + velocity filter, K = 50/s", &r);
+    assert_true(r.tool_speed_max > 0.45);
+    assert_true(r.free_max_nm <= 1.0); /* issue 17: ext_torque_free_max_nm, measured 0.84 */
+    run(-1, 100.0, 1, 1, &r);
+    print_run("free, encoders + velocity filter, K = 100/s", &r);
+    assert_true(r.free_max_nm > 1.0); /* the noise grows with K: the reason for K = 50/s */
+    run(0.9, 50.0, 1, 1, &r);
+    print_run("contact, WAM 7 with rotors, encoders + velocity filter, K = 50/s", &r);
+    assert_true(r.contact_cycles > 50);
+    assert_true(r.detect_ms >= 0 && r.detect_ms <= 20);
+    assert_true(r.err_rms_settled_nm <= 1.0);
 }
 
 /* The WAM without rotor inertias (observer and world share the rigid model exactly): the residual is
@@ -242,13 +331,13 @@ static void test_contact_rigid_model(void **s)
 {
     (void)s;
     obs_run_t r;
-    run(0.9, 100.0, 0, &r);
+    run(0.9, 100.0, 0, 0, &r);
     print_run("contact, no rotors, K = 100/s", &r);
     assert_true(r.contact_cycles > 50);
     assert_true(r.gt_max_nm > 20.0);
     assert_true(r.err_rms_filtered_nm <= 0.15); /* measured 0.065 */
     assert_true(r.detect_ms >= 0 && r.detect_ms <= 20);
-    run(0.9, 500.0, 0, &r);
+    run(0.9, 500.0, 0, 0, &r);
     print_run("contact, no rotors, K = 500/s", &r);
     assert_true(r.err_rms_nm <= 0.05); /* measured 0.006 */
 }
@@ -260,7 +349,7 @@ static void test_contact_wam7(void **s)
 {
     (void)s;
     obs_run_t r;
-    run(0.9, 100.0, 1, &r);
+    run(0.9, 100.0, 1, 0, &r);
     print_run("contact, WAM 7 with rotors, K = 100/s", &r);
     assert_true(r.contact_cycles > 50);
     assert_true(r.gt_max_nm > 20.0);
@@ -273,7 +362,9 @@ static void test_contact_wam7(void **s)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_mass_matrix_vs_ode),
         cmocka_unit_test(test_free_motion),
+        cmocka_unit_test(test_encoders),
         cmocka_unit_test(test_contact_rigid_model),
         cmocka_unit_test(test_contact_wam7),
     };
