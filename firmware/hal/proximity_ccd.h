@@ -6,25 +6,25 @@
  * distance. Every shape is a core swept by a radius (sphere = point + r, capsule = segment + r,
  * box and cylinder = themselves + 0). For a link shape L and an obstacle B:
  *   1. bounding spheres farther apart than the influence radius rho: no call, nothing reported;
- *   2. libccd's GJK + EPA penetration (ccdGJKPenetration) of L inflated by rho against B: no
- *      intersection means the distance is over rho (nothing reported); otherwise its direction
- *      u (from B towards L) is the separating direction of the real shapes and rho − depth their
- *      distance, to EPA's accuracy (curved shapes: ~1 mm at the tolerance used);
- *   3. libccd's distance and direction are only as good as EPA on a curved shape (measured: 0.7 mm
- *      and 1° at tolerance 1e-6, 2 mm at its default 1e-4), so the pair is then refined to the
- *      cores' nearest points: a sphere link's centre and its nearest obstacle point; along a
- *      capsule's segment, whose distance to the obstacle's core is convex, a golden-section
- *      search (48 steps); for box/cylinder links, alternating projections between the cores
- *      (at most 64 steps). d = |a − b| − r_L − r_B for the nearest core points a, b (exact to
- *      1e-9 m on the tests' 1800 random pairs), u = (a − b)/|a − b|;
+ *   2. libccd's GJK (ccdGJKIntersect) on L inflated by rho against B: no intersection means the
+ *      distance is at least rho: nothing reported;
+ *   3. otherwise the distance is computed on the cores: a sphere link's centre and its nearest
+ *      obstacle point; along a capsule's segment, whose distance to the obstacle's core is
+ *      convex, a golden-section search (48 steps); for box/cylinder links, alternating
+ *      projections between the cores (at most 64 steps). d = |a − b| − r_L − r_B for the nearest
+ *      core points a, b, u = (a − b)/|a − b| (within 1e-6 m of the analytic distance on the
+ *      tests' 1800 random pairs, measured ≤ 3e-16 m). libccd's own EPA answer (rho − depth) is
+ *      not used there: on these curved shapes it is off by 0.7 mm and 1.2° at tolerance 1e-6 and
+ *      2 mm and 5° at its default 1e-4, and it costs ~20 µs a pair;
  *   4. witnesses: a − r_L·u on the link, b + r_B·u on the obstacle (both on their surfaces).
  *      When the cores themselves overlap (a = b: deeper than r_L + r_B), d = rho − depth and u
- *      come from EPA (to ~1 mm), and both witnesses are taken at the common core point.
+ *      come from libccd's EPA (ccdGJKPenetration, to ~1 mm), and both witnesses are taken at the
+ *      common core point.
  * Per (link, obstacle) the nearest of the link's shapes counts; the results are sorted by
  * distance and the nearest `cap` written. Shapes with link = 0 in the collision model (e.g. the
  * humanoid's torso) are obstacles fixed in the base frame, checked against every moving link.
- * libccd's EPA allocates (malloc) per call: call this outside a hard real-time section, or
- * accept the allocator on the cycle (docs/obstacles.md).
+ * Allocation: ccdGJKIntersect allocates nothing (measured: 0 mallocs in 100 calls); libccd's
+ * EPA, reached only for a deep overlap, mallocs (~108 blocks a call). Nothing else allocates.
  */
 #ifndef ARM_PROXIMITY_CCD_H
 #define ARM_PROXIMITY_CCD_H
