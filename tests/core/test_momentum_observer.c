@@ -3,11 +3,12 @@
  * (momentum_observer.h):
  *   - at rest with the joints held (τ = g + e, the holder's torque −e), r
  *     follows the exact discrete first-order response to −e (every build);
- *   - on the WAM 7 driven by PD + gravity along a joint sine (RK4 plant of the
- *     same rigid-body model, rotors included, torque held over each 2 ms
- *     period), r stays near 0 in free motion and tracks a known external
- *     joint torque pulse through the filter 1/(1 + s/K) (double builds: the
- *     plant's integration needs double);
+ *   - on the WAM 7 driven by PD + gravity along a joint sine (an RK4 plant in
+ *     double built on the independent model of tests/sim/sim_test_model.h:
+ *     M from link Jacobians, rotors included, C·q̇ from Christoffel symbols of
+ *     its finite differences; torque held over each 2 ms period), r stays
+ *     near 0 in free motion and tracks a known external joint torque pulse
+ *     through the filter 1/(1 + s/K), in every scalar build;
  *   - bad input is refused and a non-finite rate leaves the state as it was.
  */
 #include "test_support.h"
@@ -19,6 +20,7 @@
 #include "kinematics.h"
 #include "momentum_observer.h"
 #include "rigid_body_dynamics.h"
+#include "../sim/sim_test_model.h"
 
 #define DT 0.002
 #define GAIN 100.0
@@ -112,40 +114,42 @@ static void test_bad_input(void **s)
     assert_string_equal(mobs_strerror(MOBS_ERR_NOT_FINITE), "a rate, torque or dynamics term is not finite");
 }
 
-#if defined(REAL_DOUBLE)
-/* q̈ of the model: (M + D)⁻¹(τ + τ_ext − C·q̇ − g) */
-static void accel(const chain_model_t *m, const double *q, const double *qd, const double *tau, double *qdd)
+/* The plant, in double and independent of the module under test: M and g of tests/sim/sim_test_model.h
+ * (link Jacobians), C·q̇ from the Christoffel symbols of central differences of that M. */
+static void plant_accel(const chain_model_t *m, const double *q, const double *qd, const double *tau, double *qdd)
 {
     const int n = m->n_joints;
-    kin_state_t ks;
-    assert_int_equal(kinematics_compute(m, q, KIN_REF_TOOL, &ks), KIN_OK);
-    rbd_mat_t M;
-    rbd_mass_matrix(m, &ks, true, &M);
-    double zero[CHAIN_MAX_JOINTS] = {0}, h[CHAIN_MAX_JOINTS], A[CHAIN_MAX_JOINTS][CHAIN_MAX_JOINTS + 1];
-    rbd_inverse_dynamics(m, &ks, qd, zero, true, h);
-    for (int i = 0; i < n; i++) {
-        for (int j = 0; j < n; j++) {
-            A[i][j] = M.a[i][j];
+    double M[49], G[7], dM[7][49], c[7];
+    tm_mass_matrix(m, q, 1, M);
+    tm_gravity(m, q, G);
+    for (int k = 0; k < n; k++) {
+        double qp[7], qm[7], Mp[49], Mm[49];
+        memcpy(qp, q, sizeof qp);
+        memcpy(qm, q, sizeof qm);
+        qp[k] += 1e-6;
+        qm[k] -= 1e-6;
+        tm_mass_matrix(m, qp, 1, Mp);
+        tm_mass_matrix(m, qm, 1, Mm);
+        for (int e = 0; e < n * n; e++) {
+            dM[k][e] = (Mp[e] - Mm[e]) / 2e-6;
         }
-        A[i][n] = tau[i] - h[i];
     }
-    for (int c = 0; c < n; c++) { /* SPD: no pivoting needed */
-        for (int r = c + 1; r < n; r++) {
-            double f = A[r][c] / A[c][c];
-            for (int k = c; k <= n; k++) {
-                A[r][k] -= f * A[c][k];
+    for (int i = 0; i < n; i++) {
+        double sum = 0;
+        for (int j = 0; j < n; j++) {
+            for (int k = 0; k < n; k++) {
+                sum += 0.5 * (dM[k][i * n + j] + dM[j][i * n + k] - dM[i][j * n + k]) * qd[j] * qd[k];
             }
         }
+        c[i] = sum;
+        qdd[i] = tau[i] - c[i] - G[i];
     }
-    for (int r = n - 1; r >= 0; r--) {
-        double s = A[r][n];
-        for (int k = r + 1; k < n; k++) {
-            s -= A[r][k] * qdd[k];
-        }
-        qdd[r] = s / A[r][r];
-    }
+    tm_solve(M, n, qdd);
 }
 
+/* The WAM 7 under PD + gravity along a joint sine, 2.5 s, a known external torque pulse during
+ * [1.0, 1.6) s; RK4 plant (4 substeps per 2 ms period, torque held). The observer runs in the build's
+ * scalar type on the plant's state. */
 static void test_tracks_known_torque_in_motion(void **s)
 {
     (void)s;
@@ -155,50 +159,52 @@ static void test_tracks_known_torque_in_motion(void **s)
     double q[7] = {0.0, -0.8, 0.0, 1.6, 0.0, 0.5, 0.0}, qd[7] = {0};
     const double q0[7] = {0.0, -0.8, 0.0, 1.6, 0.0, 0.5, 0.0};
     const double amp[7] = {0.5, 0.4, 0.6, 0.5, 0.8, 0.6, 0.8}; /* rad */
+    const double text[7] = {2.0, -3.0, 1.5, 2.5, -0.4, 0.3, 0.1}; /* N·m, during [1.0, 1.6) s */
     double kp[7], kd[7]; /* PD at 6 Hz, damping ratio 0.8, scaled by M's diagonal at q0 */
     {
-        kin_state_t ks0;
-        assert_int_equal(kinematics_compute(&m, q0, KIN_REF_TOOL, &ks0), KIN_OK);
-        rbd_mat_t M0;
-        rbd_mass_matrix(&m, &ks0, true, &M0);
+        double M0[49];
+        tm_mass_matrix(&m, q0, 1, M0);
         const double wn = 2 * M_PI * 6;
         for (int i = 0; i < n; i++) {
-            kp[i] = M0.a[i][i] * wn * wn;
-            kd[i] = 2 * 0.8 * wn * M0.a[i][i];
+            kp[i] = M0[i * n + i] * wn * wn;
+            kd[i] = 2 * 0.8 * wn * M0[i * n + i];
         }
     }
-    const double text[7] = {2.0, -3.0, 1.5, 2.5, -0.4, 0.3, 0.1}; /* N·m, during [1.0, 1.6) s */
     mobs_t o;
     init_obs(&o, n);
-    double free_max = 0, track_max = 0, last_err = 0;
+    double free_max = 0, track_max = 0, last_err = 0, tau_prev[7] = {0};
     const double w = 2.0 * M_PI * 0.5;
     for (int k = 0; k < 1250; k++) { /* 2.5 s */
         double t = k * DT;
+        real_t qr[7], qdr[7], taur[7], rr[7];
+        for (int i = 0; i < n; i++) {
+            qr[i] = r_from_double(q[i]);
+            qdr[i] = r_from_double(qd[i]);
+            taur[i] = r_from_double(tau_prev[i]);
+        }
         kin_state_t ks;
-        assert_int_equal(kinematics_compute(&m, q, KIN_REF_TOOL, &ks), KIN_OK);
-        double g[7], tau[7] = {0}, r[7];
-        dynamics_gravity_torques(&m, &ks, g);
+        assert_int_equal(kinematics_compute(&m, qr, KIN_REF_TOOL, &ks), KIN_OK);
+        assert_int_equal(mobs_update(&o, &m, &ks, qdr, taur, rr), MOBS_OK);
+        double g[7], tau[7] = {0};
+        tm_gravity(&m, q, g);
         for (int i = 0; i < n; i++) {
             double qdes = q0[i] + amp[i] * sin(w * t), qddes = amp[i] * w * cos(w * t);
             tau[i] = g[i] + kp[i] * (qdes - q[i]) + kd[i] * (qddes - qd[i]);
         }
-        static double tau_prev[7];
         if (k == 0) {
             memcpy(tau_prev, tau, sizeof tau);
         }
-        assert_int_equal(mobs_update(&o, &m, &ks, qd, tau_prev, r), MOBS_OK);
-        memcpy(tau_prev, tau, sizeof tau);
         /* the reference: τ_ext through 1/(1 + s/K) */
         for (int i = 0; i < n; i++) {
-            double ref = 0;
+            double r = r_to_double(rr[i]), ref = 0;
             if (t > 1.6) {
                 ref = text[i] * (1 - exp(-GAIN * 0.6)) * exp(-GAIN * (t - 1.6));
             } else if (t > 1.0) {
                 ref = text[i] * (1 - exp(-GAIN * (t - 1.0)));
             }
-            double err = fabs(r[i] - ref);
+            double err = fabs(r - ref);
             if (t < 1.0 || t > 2.0) {
-                free_max = fmax(free_max, fabs(r[i]));
+                free_max = fmax(free_max, fabs(r));
             } else {
                 track_max = fmax(track_max, err);
             }
@@ -206,6 +212,7 @@ static void test_tracks_known_torque_in_motion(void **s)
                 last_err = fmax(last_err, err);
             }
         }
+        memcpy(tau_prev, tau, sizeof tau);
         /* the plant over one period, RK4 in 4 substeps, torque held */
         double te[7];
         for (int i = 0; i < n; i++) {
@@ -213,46 +220,43 @@ static void test_tracks_known_torque_in_motion(void **s)
         }
         const double hh = DT / 4;
         for (int sub = 0; sub < 4; sub++) {
-            double k1q[7], k1v[7], k2q[7], k2v[7], k3q[7], k3v[7], k4q[7], k4v[7], qa[7] = {0}, va[7] = {0};
-            memcpy(k1q, qd, sizeof qd);
-            accel(&m, q, qd, te, k1v);
+            double k1v[7], k2v[7], k3v[7], k4v[7], qa[7] = {0}, va[7] = {0}, v1[7], v2[7], v3[7];
+            plant_accel(&m, q, qd, te, k1v);
             for (int i = 0; i < n; i++) {
-                qa[i] = q[i] + 0.5 * hh * k1q[i], va[i] = qd[i] + 0.5 * hh * k1v[i];
+                v1[i] = qd[i];
+                qa[i] = q[i] + 0.5 * hh * v1[i], va[i] = qd[i] + 0.5 * hh * k1v[i];
             }
-            memcpy(k2q, va, sizeof va);
-            accel(&m, qa, va, te, k2v);
+            memcpy(v2, va, sizeof va);
+            plant_accel(&m, qa, va, te, k2v);
             for (int i = 0; i < n; i++) {
-                qa[i] = q[i] + 0.5 * hh * k2q[i], va[i] = qd[i] + 0.5 * hh * k2v[i];
+                qa[i] = q[i] + 0.5 * hh * v2[i], va[i] = qd[i] + 0.5 * hh * k2v[i];
             }
-            memcpy(k3q, va, sizeof va);
-            accel(&m, qa, va, te, k3v);
+            memcpy(v3, va, sizeof va);
+            plant_accel(&m, qa, va, te, k3v);
             for (int i = 0; i < n; i++) {
-                qa[i] = q[i] + hh * k3q[i], va[i] = qd[i] + hh * k3v[i];
+                qa[i] = q[i] + hh * v3[i], va[i] = qd[i] + hh * k3v[i];
             }
-            memcpy(k4q, va, sizeof va);
-            accel(&m, qa, va, te, k4v);
+            plant_accel(&m, qa, va, te, k4v);
             for (int i = 0; i < n; i++) {
-                q[i] += hh / 6 * (k1q[i] + 2 * k2q[i] + 2 * k3q[i] + k4q[i]);
+                q[i] += hh / 6 * (v1[i] + 2 * v2[i] + 2 * v3[i] + va[i]);
                 qd[i] += hh / 6 * (k1v[i] + 2 * k2v[i] + 2 * k3v[i] + k4v[i]);
             }
         }
     }
-    print_message("observer vs model plant: free |r| max %.4f N·m, tracking error max %.4f N·m, settled %.4f N·m\n",
-                  free_max, track_max, last_err);
-    assert_true(free_max < 0.02); /* N·m: discretisation only (joint rates up to 2.5 rad/s) */
-    assert_true(last_err < 0.01); /* settled on the pulse */
-    assert_true(track_max < 0.25); /* includes the step edges, where the sample instant matters */
+    print_message("observer (%s) vs independent plant: free |r| max %.4f N·m, tracking error max %.4f N·m, "
+                  "settled %.4f N·m\n",
+                  REAL_NAME, free_max, track_max, last_err);
+    assert_true(free_max < TOL(0.01, 0.01, 0.02)); /* N·m (joint rates up to 2.5 rad/s); measured 0.0024 / 0.0024 / 0.0058 */
+    assert_true(last_err < TOL(0.005, 0.005, 0.01)); /* settled on the pulse; measured 0 / 0 / 0.0014 */
+    assert_true(track_max < 0.25);                  /* includes the step edges, where the sample instant matters */
 }
-#endif
 
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_held_at_rest),
         cmocka_unit_test(test_bad_input),
-#if defined(REAL_DOUBLE)
         cmocka_unit_test(test_tracks_known_torque_in_motion),
-#endif
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
