@@ -1,6 +1,5 @@
 #include "collision_config.h"
 
-#include <ini.h>
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -275,7 +274,7 @@ int collision_config_load(const char *path, coll_model_t *c, char *err, size_t e
     memset(&L, 0, sizeof L);
     cfg_error_init(&e, path, err, errlen);
     L.err = &e;
-    int ret = ini_parse(path, handler, &L);
+    int ret = cfg_ini_parse_file(path, handler, &L, &e);
     if (cfg_error_finish(&e, ret) != 0) {
         return -1;
     }
@@ -289,7 +288,7 @@ int collision_config_parse_string(const char *text, const char *name, coll_model
     memset(&L, 0, sizeof L);
     cfg_error_init(&e, name, err, errlen);
     L.err = &e;
-    int ret = ini_parse_string(text, handler, &L);
+    int ret = cfg_ini_parse_string(text, handler, &L, &e);
     if (cfg_error_finish(&e, ret) != 0) {
         return -1;
     }
