@@ -62,6 +62,8 @@ void app_params_default(app_params_t *p, const chain_model_t *m)
     p->goal_speed_min_m_s = 1e-4;
     p->goal_speed_max_m_s = 2.0;
     p->goal_duration_max_s = 3600.0;
+    p->observer_gain_1_s = 50.0; /* the largest gain that keeps |tau_ext| under 1 N*m in free motion with the
+                                  * encoder quantisation and the 180 rad/s filter (docs/obstacles.md) */
     p->stall_fault_s = 0.05; /* half the safety module's 0.1 s heartbeat timeout (wam.md, docs/faults.md) */
     p->admission_work_per_cycle = 150; /* make bench (goal_admission_*): ~55 us of work at most, verdicts in 9-22 cycles */
     p->gains.n = m->n_joints;
@@ -159,6 +161,14 @@ int app_ctl_init(app_ctl_t *a, const chain_model_t *m, const app_params_t *p, co
     }
     if (!servo_init(&a->servo, &p->gains, r_from_double(a->dt_s))) {
         snprintf(err, errlen, "bad servo gains");
+        return -1;
+    }
+    real_t k_obs[CHAIN_MAX_JOINTS];
+    for (int i = 0; i < a->n; i++) {
+        k_obs[i] = r_from_double(p->observer_gain_1_s);
+    }
+    if (mobs_init(&a->obs, a->n, r_from_double(a->dt_s), k_obs) != MOBS_OK) {
+        snprintf(err, errlen, "bad momentum observer gain %g 1/s (0 < gain x period <= 1)", p->observer_gain_1_s);
         return -1;
     }
     supervisor_init(&a->sup);
@@ -801,10 +811,24 @@ static void update_metrics(app_ctl_t *a, bool active)
         mt->min_margin_joint = mj;
     }
     mt->torque_max_ratio = fmax(mt->torque_max_ratio, tr);
+    if (a->tau_ext_valid) {
+        for (int i = 0; i < a->n; i++) {
+            double t = fabs(r_to_double(a->tau_ext[i]));
+            if (t > mt->ext_torque_max_nm) {
+                mt->ext_torque_max_nm = t;
+                mt->ext_torque_max_joint = i + 1;
+            }
+        }
+    }
     if (!active || !a->tm_valid) {
         return;
     }
     mt->active_cycles++;
+    if (a->tau_ext_valid) {
+        for (int i = 0; i < a->n; i++) {
+            mt->ext_torque_line_max_nm = fmax(mt->ext_torque_line_max_nm, fabs(r_to_double(a->tau_ext[i])));
+        }
+    }
     const redundancy_telemetry_t *tm = &a->tm;
     mt->line_cycles++;
     mt->path_sq_sum_m2 += a->path_err_m * a->path_err_m;
@@ -889,6 +913,29 @@ static bool cycle_measure(app_ctl_t *a, const real_t *q_meas, kin_state_t *ks, d
         for (int i = 0; i < 3; i++) {
             a->tool_p[i] = r_to_double(ks->tool.p.x[i]);
         }
+    }
+    /* τ̂_ext from the torques applied during the last period (last cycle's command); the integral
+     * restarts whenever they were not (torque off) or the period was not the observer's (a stall) */
+    a->tau_ext_valid = false;
+    if (kin_ok && a->torque_was_on && dt <= 1.5 * a->dt_s) {
+        /* the momentum p = M·q̇ is built from the filtered rate, which lags q̇ by the filter: the torques
+         * it is integrated against go through the same low-pass, so the lag cancels instead of
+         * reading as an external torque whenever the arm accelerates */
+        for (int i = 0; i < n; i++) {
+            real_t x = a->tau[i];
+            a->tau_f[i] = r_add(r_mul(a->vf.b, r_add(x, a->tau_f_in_prev[i])), r_mul(a->vf.a, a->tau_f[i]));
+            a->tau_f_in_prev[i] = x;
+        }
+    }
+    if (kin_ok && a->torque_was_on && dt <= 1.5 * a->dt_s &&
+        mobs_update(&a->obs, a->m, ks, a->qd, a->tau_f, a->tau_ext) == MOBS_OK) {
+        a->tau_ext_valid = a->obs.started && a->obs_updates++ > 0;
+    } else {
+        mobs_reset(&a->obs);
+        a->obs_updates = 0;
+        memset(a->tau_ext, 0, sizeof a->tau_ext);
+        memcpy(a->tau_f, a->tau, sizeof a->tau_f);
+        memcpy(a->tau_f_in_prev, a->tau, sizeof a->tau_f_in_prev);
     }
     *dt_out = dt;
     return kin_ok;
@@ -1023,7 +1070,8 @@ static bool motion_line(app_ctl_t *a, double dt)
     char why[APP_REASON_LEN];
     bool active_line = false;
     redundancy_input_t in = {
-        .q_meas = a->q, .tau_ext_nm = NULL, .prox = a->n_prox > 0 ? a->prox : NULL, .n_prox = a->n_prox};
+        .q_meas = a->q, .tau_ext_nm = a->tau_ext_valid ? a->tau_ext : NULL, .prox = a->n_prox > 0 ? a->prox : NULL,
+        .n_prox = a->n_prox};
     redundancy_setpoint_t sp;
     a->gp.period_s = r_from_double(dt); /* the set-point advances by the time that really passed */
     redundancy_error_t re = redundancy_step(a->m, &a->gp, &a->traj, &a->rst, &in, &sp, &a->tm);
@@ -1080,6 +1128,7 @@ static void cycle_servo(app_ctl_t *a, bool kin_ok, app_cycle_out_t *out)
         servo_reset(&a->servo);
     }
     memcpy(out->tau_nm, a->tau, sizeof out->tau_nm);
+    a->torque_was_on = so.torque_enabled;
 }
 
 void app_ctl_cycle(app_ctl_t *a, const real_t *q_meas, bool link_ok, app_cycle_out_t *out)
@@ -1171,6 +1220,9 @@ void app_metrics_write_json(const app_ctl_t *a, FILE *f)
     fprintf(f, "  \"goals_refused\": %llu,\n", (unsigned long long)m->goals_refused);
     fprintf(f, "  \"goals_cancelled\": %llu,\n", (unsigned long long)m->goals_cancelled);
     fprintf(f, "  \"stalled_cycles\": %llu,\n", (unsigned long long)m->stalls);
+    json_num(f, "ext_torque_max_nm", m->ext_torque_max_nm, true);
+    fprintf(f, "  \"ext_torque_max_joint\": %d,\n", m->ext_torque_max_joint);
+    json_num(f, "ext_torque_line_max_nm", m->ext_torque_line_max_nm, true);
     json_num(f, "stall_max_ms", m->stall_max_s * 1e3, true);
     fprintf(f, "  \"admission_cycles_max\": %u,\n", (unsigned)m->admission_cycles_max);
     fprintf(f, "  \"goals_aborted\": %llu,\n", (unsigned long long)m->goals_aborted);

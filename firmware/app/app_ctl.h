@@ -22,6 +22,7 @@
 #include "filter.h"
 #include "goal_admission.h"
 #include "kinematics.h"
+#include "momentum_observer.h"
 #include "redundancy.h"
 #include "servo.h"
 #include "strategy/strategy.h"
@@ -69,6 +70,7 @@ typedef struct {
     double goal_duration_max_s;   /* ... and its planned duration at most this (s) */
     uint32_t admission_work_per_cycle; /* IK iterations a cycle spends admitting a goal (goal_admission.h) */
     double stall_fault_s;         /* a cycle spanning more than this (s, measured) is a fault */
+    double observer_gain_1_s;     /* the momentum observer's K (1/s): tau_ext for FCC/OA's torque rule */
     servo_gains_t gains;
     redundancy_params_t rp;       /* the controller config (redundancy resolution) */
 } app_params_t;
@@ -165,6 +167,9 @@ typedef struct {
     uint32_t admission_ik_iterations_last; /* work of the last admission (IK iterations, goal_admission.h) */
     uint32_t admission_cycles_max;   /* the most cycles one admission took */
     uint64_t stalls;                 /* cycles that spanned more than 1.5 periods (app_ctl_set_cycle_time) */
+    double ext_torque_max_nm;        /* the largest |τ̂_ext,i| of the momentum observer while torque was on */
+    int ext_torque_max_joint;        /* 1-based */
+    double ext_torque_line_max_nm;   /* the same, only while a line runs (what FCC/OA's torque rule saw) */
     double stall_max_s;              /* the longest span of one cycle (s) */
     uint64_t faults;
     uint64_t solver_stops;
@@ -218,6 +223,15 @@ typedef struct {
     uint32_t adm_cycles;
     redundancy_params_t adm_gp;
     frame_t adm_from;
+
+    /* the external joint torques (momentum observer), what FCC/OA's torque rule sees */
+    mobs_t obs;
+    real_t tau_ext[CHAIN_MAX_JOINTS]; /* N·m, 0 while not valid */
+    real_t tau_f[CHAIN_MAX_JOINTS];   /* the applied torques through the velocity filter's low-pass (N·m) */
+    real_t tau_f_in_prev[CHAIN_MAX_JOINTS];
+    bool tau_ext_valid;
+    bool torque_was_on; /* the last cycle commanded torques (the observer's input) */
+    uint32_t obs_updates;
 
     /* last cycle */
     real_t q[CHAIN_MAX_JOINTS];
