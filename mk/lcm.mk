@@ -40,6 +40,15 @@ $(LCM_JAR): $(LCM_TYPES) | deps
 	jar cf $@ -C $(BUILD)/java/classes .
 all: $(LCM_JAR)
 
+# SpyProbe: lcm-spy with its channel table written to a file (tools/spy --table; the live-session,
+# replay and screenshot checks read lcm-spy's own Type and Undecodable cells from it).
+SPY_PROBE_JAR := $(BUILD)/java/spyprobe.jar
+$(SPY_PROBE_JAR): tools/spy_probe/SpyProbe.java | deps
+	@rm -rf $(BUILD)/java/probe && mkdir -p $(BUILD)/java/probe
+	javac -nowarn -cp /usr/share/java/lcm.jar -d $(BUILD)/java/probe $<
+	jar cf $@ -C $(BUILD)/java/probe .
+all: $(SPY_PROBE_JAR)
+
 # ---- tools ----
 PROGS += armcmd lcmlog2csv lcm_synth
 PROG_SRCS_armcmd := tools/armcmd/armcmd.c

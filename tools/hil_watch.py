@@ -1,0 +1,363 @@
+"""tools/hil_watch.py - the live session of tools/hil --watch (issue 20), run inside the private
+network namespace that tools/hil starts with tools/netns-run:
+
+  Xvfb (only when there is no $DISPLAY) -> lcm-logger -> lcm-spy (tools/spy --table: SpyProbe
+  writes lcm-spy's channel table to spy_table.tsv) -> armctl against the in-process simulated robot
+  with LCM on -> a pacer -> the session (an interactive shell, a --watch-cmd command or a stdin
+  script) where armcmd reaches the running controller -> screenshot (Xvfb) -> SIGINT to armctl
+  (it writes its summary) -> everything stopped.
+
+Pacing: in lockstep the in-process robot answers at once, so the run goes as fast as the CPU lets
+it; the pacer reads the controller's ARM_JOINT_STATE timestamps (simulated time) off the LCM bus
+and holds armctl with SIGSTOP/SIGCONT whenever simulated time runs ahead of speed x wall time. The
+numbers are those of any lockstep run (the CAN traffic is the clock). --mode realtime instead runs
+armctl's own real-time loop (speed 1 only).
+
+Also here: the LCM datagram reader (udpm, short messages) that the pacer and `tools/hil
+--traj-wait` use, so shell scripts in the session can wait for a goal's ARM_TRAJ_STATUS.
+"""
+import os
+import re
+import shutil
+import signal
+import socket
+import struct
+import subprocess
+import sys
+import threading
+import time
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+LCM_MAGIC_SHORT = 0x4C433032  # "LC02": a message in one datagram
+TRAJ_STATES = {0: "idle", 1: "running", 2: "done", 3: "aborted", 4: "rejected"}
+
+
+# ---- the LCM bus, read directly (no LCM Python module on this machine) ----------------------
+
+def lcm_socket(url, timeout=0.1):
+    """A UDP socket joined to the multicast group of an udpm://ADDR:PORT?... URL."""
+    m = re.match(r"^udpm://([0-9.]+):([0-9]+)", url or "")
+    if not m:
+        raise ValueError("LCM URL '%s' is not udpm://ADDR:PORT" % url)
+    addr, port = m.group(1), int(m.group(2))
+    s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM, socket.IPPROTO_UDP)
+    s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+    if hasattr(socket, "SO_REUSEPORT"):
+        s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEPORT, 1)
+    s.bind(("", port))
+    s.setsockopt(socket.IPPROTO_IP, socket.IP_ADD_MEMBERSHIP,
+                 socket.inet_aton(addr) + socket.inet_aton("0.0.0.0"))
+    s.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 1 << 20)
+    s.settimeout(timeout)
+    return s
+
+
+def lcm_recv(s):
+    """(channel, payload) of the next short LCM message, None on timeout or another datagram."""
+    try:
+        pkt = s.recv(65536)
+    except socket.timeout:
+        return None
+    if len(pkt) < 9 or struct.unpack(">I", pkt[:4])[0] != LCM_MAGIC_SHORT:
+        return None
+    nul = pkt.find(b"\0", 8)
+    if nul < 0:
+        return None
+    return pkt[8:nul].decode("ascii", "replace"), pkt[nul + 1:]
+
+
+def utime_of(payload):
+    """The first field (int64 utime) of an armlcm message: after the 8-byte fingerprint."""
+    return struct.unpack(">q", payload[8:16])[0] if len(payload) >= 16 else None
+
+
+def traj_of(payload):
+    """(utime, goal_id, state name, progress, reason) of a trajectory_status_t payload."""
+    if len(payload) < 8 + 8 + 4 + 1 + 8:
+        return None
+    ut, gid, st, prog = struct.unpack(">qibd", payload[8:8 + 21])
+    reason = ""
+    tail = 8 + 21 + 3 * 8 + 2 * 7 * 8 + 2 * 8  # time_s, duration_s, path_length_m, 2 poses, 2 errors
+    if len(payload) >= tail + 4:
+        n = struct.unpack(">i", payload[tail:tail + 4])[0]
+        reason = payload[tail + 4:tail + 4 + max(0, n - 1)].decode("utf-8", "replace")
+    return ut, gid, TRAJ_STATES.get(st, "state %d" % st), prog, reason
+
+
+def traj_wait(url, goal_id, timeout_s, out=sys.stdout):
+    """Waits for ARM_TRAJ_STATUS of goal_id to reach done/rejected/aborted. Prints each new state
+    of that goal; 0 when done, 1 when rejected or aborted, 3 on timeout."""
+    s = lcm_socket(url)
+    t0 = time.time()
+    last = None
+    while time.time() - t0 < timeout_s:
+        m = lcm_recv(s)
+        if m is None or m[0] != "ARM_TRAJ_STATUS":
+            continue
+        t = traj_of(m[1])
+        if t is None or t[1] != goal_id:
+            continue
+        if t[2] != last:
+            out.write("ARM_TRAJ_STATUS goal %d: %s (progress %.3f, t %.3f s)%s\n" %
+                      (goal_id, t[2], t[3], t[0] / 1e6, (": " + t[4]) if t[4] else ""))
+            out.flush()
+            last = t[2]
+        if t[2] in ("done", "rejected", "aborted"):
+            return 0 if t[2] == "done" else 1
+    out.write("ARM_TRAJ_STATUS goal %d: no end within %.0f s (last state: %s)\n" % (goal_id, timeout_s, last))
+    return 3
+
+
+# ---- the pacer ------------------------------------------------------------------------
+
+class Pacer(threading.Thread):
+    """Holds pid (SIGSTOP/SIGCONT) so that the simulated time of its ARM_JOINT_STATE messages
+    stays within `slack_s` of speed x wall time. Counts how long it held the process and the
+    largest lag behind the wall clock (the CPU could not keep up)."""
+
+    def __init__(self, url, pid, speed, slack_s=0.01, max_hold_s=0.2):
+        super().__init__(daemon=True)
+        self.sock = lcm_socket(url, timeout=0.05)
+        self.pid, self.speed, self.slack, self.max_hold = pid, speed, slack_s, max_hold_s
+        self.stop = threading.Event()
+        self.held_s = 0.0
+        self.max_lag_s = 0.0
+        self.sim_s = 0.0
+        self.lock = threading.Lock()
+
+    def _signal(self, sig):
+        try:
+            os.kill(self.pid, sig)
+            return True
+        except ProcessLookupError:
+            return False
+
+    def run(self):
+        u0 = w0 = None
+        while not self.stop.is_set():
+            m = lcm_recv(self.sock)
+            if m is None or m[0] != "ARM_JOINT_STATE":
+                continue
+            u = utime_of(m[1])
+            if u is None:
+                continue
+            now = time.monotonic()
+            if u0 is None:
+                u0, w0 = u, now
+            self.sim_s = (u - u0) / 1e6
+            ahead = self.sim_s / self.speed - (now - w0)
+            self.max_lag_s = max(self.max_lag_s, -ahead)
+            if ahead > self.slack:
+                with self.lock:
+                    if self.stop.is_set() or not self._signal(signal.SIGSTOP):
+                        return
+                    hold = min(ahead, self.max_hold)
+                    time.sleep(hold)
+                    self.held_s += hold
+                    self._signal(signal.SIGCONT)
+
+    def finish(self):
+        self.stop.set()
+        with self.lock:
+            self._signal(signal.SIGCONT)
+
+
+# ---- the session -------------------------------------------------------------------------
+
+def free_display():
+    for n in range(90, 200):
+        if not os.path.exists("/tmp/.X%d-lock" % n) and not os.path.exists("/tmp/.X11-unix/X%d" % n):
+            return ":%d" % n
+    return ":199"
+
+
+def wait_for(pred, timeout, step=0.1):
+    t0 = time.time()
+    while time.time() - t0 < timeout:
+        if pred():
+            return True
+        time.sleep(step)
+    return pred()
+
+
+def spy_rows(table):
+    """lcm-spy's channel table as SpyProbe wrote it: [{channel, type, num_msgs, hz, undecodable,
+    x, y}], None while it has not been written."""
+    try:
+        lines = open(table).read().splitlines()
+    except OSError:
+        return None
+    if not lines or not lines[-1].startswith("#end"):
+        return None
+    head = lines[0].split("\t")
+    return [dict(zip(head, ln.split("\t"))) for ln in lines[1:-1]]
+
+
+def open_detail(channel, table, log):
+    """Double-clicks channel's row in lcm-spy's table (xdotool, at the row's screen position from
+    SpyProbe) and waits for its detail window. Returns the window id or None."""
+    rows = spy_rows(table) or []
+    row = [r for r in rows if r["channel"] == channel]
+    if not row or int(row[0]["x"]) < 0:
+        log.write("watch: %s is not in lcm-spy's table (%s)\n" % (channel, ", ".join(r["channel"] for r in rows)))
+        return None
+    subprocess.run(["xdotool", "mousemove", row[0]["x"], row[0]["y"], "click", "--repeat", "2", "--delay", "100",
+                    "1"], stderr=subprocess.DEVNULL)
+    win = []
+
+    def found():
+        r = subprocess.run(["xdotool", "search", "--name", "^%s$" % channel], capture_output=True, text=True)
+        win[:] = r.stdout.split()
+        return bool(win)
+    return win[0] if wait_for(found, 10, 0.25) else None
+
+
+def session(run_dir, scen, ctl_cmd, build, url, opts):
+    """The live session (opts: speed, mode, cmd, spy, detail, headless, wait_s). Returns a dict for
+    inner.json."""
+    env = dict(os.environ)
+    env["LCM_DEFAULT_URL"] = url
+    env["PATH"] = os.path.join(build, "bin") + ":" + os.path.join(ROOT, "tools") + ":" + env.get("PATH", "")
+    env["HIL_RUN_DIR"] = run_dir
+    env.setdefault("ASAN_OPTIONS", "detect_leaks=0:abort_on_error=0")
+    res = {"transport": "inproc", "ok": False, "message": "", "watch": True,
+           "controller_cmd": " ".join(ctl_cmd), "speed": opts["speed"]}
+    procs = []
+    log = sys.stderr
+    table = os.path.join(run_dir, "spy_table.tsv")
+    ctl = None
+    pacer = None
+    t0 = time.time()
+
+    def start(name, argv, **kw):
+        p = subprocess.Popen(argv, stdout=subprocess.DEVNULL, stdin=subprocess.DEVNULL,
+                             stderr=open(os.path.join(run_dir, name + ".log"), "w"), env=env, **kw)
+        procs.append((name, p))
+        return p
+    try:
+        headless = not env.get("DISPLAY") or opts["headless"]
+        if opts["spy"] and headless:
+            if not shutil.which("Xvfb"):
+                res["message"] = "no $DISPLAY and no Xvfb (apt-get install xvfb) for lcm-spy"
+                return res
+            dpy = free_display()
+            start("xvfb", ["Xvfb", dpy, "-screen", "0", "1024x900x24", "-nolisten", "tcp"])
+            env["DISPLAY"] = dpy
+            if not wait_for(lambda: os.path.exists("/tmp/.X11-unix/X" + dpy[1:]), 10):
+                res["message"] = "Xvfb %s did not start (see xvfb.log)" % dpy
+                return res
+        res["display"] = env.get("DISPLAY") if opts["spy"] else None
+        res["headless"] = headless
+        if shutil.which("lcm-logger"):
+            start("logger", ["lcm-logger", "--lcm-url=" + url, "-q", "-f", os.path.join(run_dir, "run.lcmlog")])
+        if opts["spy"]:
+            start("spy", [os.path.join(ROOT, "tools", "spy"), "--lcm-url=" + url, "--table", table, build])
+            if not wait_for(lambda: spy_rows(table) is not None, 40, 0.25):
+                res["message"] = "lcm-spy did not come up (see spy.log)"
+                return res
+        time.sleep(0.3)  # the logger subscribes before the first status
+        mode = opts["mode"] or "lockstep"
+        ctl = start("armctl", ctl_cmd + ["--scenario", scen, "--can", "inproc", "--lcm-url", url, "--mode", mode,
+                                         "--summary", os.path.join(run_dir, "ctl.json"),
+                                         "--trace", os.path.join(run_dir, "trace.csv"), "--trace-decimation", "1"])
+        if mode == "lockstep":
+            pacer = Pacer(url, ctl.pid, opts["speed"])
+            pacer.start()
+        # the prompt comes once the scenario's own goals are done and the arm holds (armctl.log)
+        alog = os.path.join(run_dir, "armctl.log")
+        n_goals = opts["n_goals"]
+
+        def scenario_done():
+            if ctl.poll() is not None:
+                return True
+            txt = open(alog).read()
+            return txt.count("(goal_done)") >= n_goals and "hold (enable)" in txt
+        wait_for(scenario_done, opts["wait_s"], 0.1)
+        if ctl.poll() is not None:
+            res["message"] = "armctl exited %d during the scenario (see armctl.log)" % ctl.returncode
+            return res
+        log.write("watch: %s runs (%s, speed %g); lcm-spy on %s%s; LCM %s\n" %
+                  (os.path.basename(scen), mode, opts["speed"], env.get("DISPLAY", "-"),
+                   " (Xvfb: screenshot at the end)" if opts["spy"] and headless else "", url))
+        if opts["detail"] and opts["spy"]:
+            if open_detail(opts["detail"], table, log) is None:
+                log.write("watch: the %s detail window did not open\n" % opts["detail"])
+        if opts["cmd"] is not None:
+            sh = subprocess.run(["bash", "-c", opts["cmd"]], env=env, cwd=ROOT)
+        elif sys.stdin.isatty():
+            log.write("watch: a shell with armcmd on PATH and LCM_DEFAULT_URL set; e.g.\n"
+                      "  armcmd goal --to X,Y,Z --speed 0.05 --id 5 && hil-wait 5\n"
+                      "  armcmd estop | reset | enable | home\n"
+                      "exit (or Ctrl-D) ends the session.\n")
+            rc = os.path.join(run_dir, "watch.bashrc")
+            with open(rc, "w") as fh:
+                fh.write("PS1='hil-watch> '\nhil-wait() { %s --traj-wait \"$1\" --timeout \"${2:-60}\"; }\n" %
+                         os.path.join(ROOT, "tools", "hil"))
+            sh = subprocess.run(["bash", "--rcfile", rc, "-i"], env=env, cwd=ROOT)
+        else:
+            sh = subprocess.run(["bash", "-s"], env=env, cwd=ROOT, stdin=sys.stdin)
+        res["session_exit"] = sh.returncode
+        if opts["spy"]:
+            time.sleep(1.0)  # one more table dump after the last messages
+            rows = spy_rows(table) or []
+            res["spy_channels"] = rows
+            if headless and shutil.which("import"):
+                r = subprocess.run(["import", "-display", env["DISPLAY"], "-window", "root",
+                                    os.path.join(run_dir, "spy.png")], capture_output=True, text=True)
+                if r.returncode != 0:
+                    log.write("watch: screenshot failed: %s\n" % r.stderr.strip())
+        if pacer:
+            pacer.finish()
+            res["paced_hold_s"] = round(pacer.held_s, 3)
+            res["paced_max_lag_s"] = round(pacer.max_lag_s, 3)
+        ctl.send_signal(signal.SIGINT)
+        try:
+            ctl.wait(timeout=30)
+        except subprocess.TimeoutExpired:
+            ctl.kill()
+            ctl.wait()
+        res["armctl_exit"] = ctl.returncode
+        if not os.path.exists(os.path.join(run_dir, "ctl.json")):
+            res["message"] = "armctl exited %d without a summary (see armctl.log)" % ctl.returncode
+            return res
+        res["ok"] = True
+        return res
+    finally:
+        if pacer:
+            pacer.finish()
+        for name, p in reversed(procs):
+            if p.poll() is None:
+                p.send_signal(signal.SIGINT if name != "armctl" else signal.SIGKILL)
+                try:
+                    p.wait(timeout=5)
+                except subprocess.TimeoutExpired:
+                    p.kill()
+                    p.wait()
+        res["wall_s"] = round(time.time() - t0, 3)
+
+
+def ink(png, box):
+    """The darkest pixel (0 black .. 1 white) inside box "X,Y,W,H" of a PNG (ImageMagick), None
+    when it cannot be read: text drawn there makes it dark, an empty cell stays at the background."""
+    try:
+        x, y, w, h = [int(v) for v in box.split(",")]
+    except ValueError:
+        return None
+    if w <= 0 or h <= 0 or x < 0 or y < 0:
+        return None
+    r = subprocess.run(["convert", png, "-crop", "%dx%d+%d+%d" % (w, h, x, y), "+repage", "-colorspace", "Gray",
+                        "-format", "%[fx:minima]", "info:"], capture_output=True, text=True)
+    try:
+        return float(r.stdout.strip())
+    except ValueError:
+        return None
+
+
+def screenshot_check(png, rows):
+    """[(channel, darkest pixel of its Type cell)] for lcm-spy's rows, plus the row below the last
+    (which must be empty: that is what makes the check able to tell text from background)."""
+    out = [(r["channel"], ink(png, r.get("box", ""))) for r in rows]
+    if rows and rows[-1].get("box"):
+        x, y, w, h = [int(v) for v in rows[-1]["box"].split(",")]
+        out.append(("(empty row below)", ink(png, "%d,%d,%d,%d" % (x, y + h, w, h))))
+    return out
