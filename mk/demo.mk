@@ -23,7 +23,11 @@ demo: deps $(HIL_BINS) $(BUILD)/bin/lcmlog2csv $(BUILD)/bin/hubo_reach
 	@echo "demo: reports and plots in $(BUILD)/demo/*/ (report.json, plots/*.png, lcm_plots/*.png, run.lcmlog; hubo_debris/report.json + plots/hubo_debris.png; hubo_debris_kinematic/summary.json, hubo_reach.png)"
 
 # make hubo-debris: the full experiment (10 piles x 10 targets = 100 seeded reaches, each with the pelvis
-# fixed and with the pelvis optimisation) over the in-process CAN bus, 138 s here
+# fixed and with the pelvis optimisation) over the in-process CAN bus, 138 s here one run at a time;
+# HUBO_JOBS runs that many piles at once (tools/hil --jobs; the same report.json figures as serial,
+# docs/hil.md), HUBO_OUT is the output folder.
+HUBO_JOBS ?= 2
+HUBO_OUT ?= $(BUILD)/hubo_debris
 .PHONY: hubo-debris
 hubo-debris: deps $(HIL_BINS)
-	BUILD=$(BUILD) tools/hil config/scenarios/hubo_debris.ini --transport inproc --out $(BUILD)/hubo_debris
+	BUILD=$(BUILD) tools/hil config/scenarios/hubo_debris.ini --transport inproc --jobs $(HUBO_JOBS) --out $(HUBO_OUT)

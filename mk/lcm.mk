@@ -89,10 +89,40 @@ TEST_LABELS += lcm-logger-roundtrip lcm-tools
 TEST_CMD_lcm-logger-roundtrip := BUILD=$(BUILD) tools/netns-run tests/lcm/logger_roundtrip.sh
 TEST_CMD_lcm-tools := BUILD=$(BUILD) tools/netns-run tests/lcm/tools_check.sh
 
-# ---- opt-in: lcm-spy under Xvfb with a publisher running -> docs/img/lcm-spy.png ----
+# Watching and replaying a run (issue 20): the live session headless (a goal from armcmd accepted and
+# completed on ARM_TRAJ_STATUS, lcm-spy's table all decoded, its screenshot), tools/replay on a demo
+# run and on a tools/record log (0 undecodable in lcm-spy's table).
+TEST_BUILD_EXTRA += $(SPY_PROBE_JAR)
+TEST_LABELS += hil-watch hil-replay hil-jobs
+TEST_CMD_hil-jobs := BUILD=$(BUILD) tests/hil/jobs_check.py
+TEST_CMD_hil-watch := BUILD=$(BUILD) tests/hil/watch_check.py
+TEST_CMD_hil-replay := BUILD=$(BUILD) tests/hil/replay_check.sh
+
+# ---- make watch SCENARIO=FILE[:VARIANT] [WATCH_ARGS="--speed 0.5 ..."]: a live session (docs/hil.md) ----
+.PHONY: watch
+watch: $(LCM_JAR) $(SPY_PROBE_JAR) $(HIL_BINS) $(BUILD)/bin/armcmd | deps
+	@test -n "$(SCENARIO)" || { echo "usage: make watch SCENARIO=config/scenarios/NAME.ini[:VARIANT] [WATCH_ARGS=...]" >&2; exit 2; }
+	BUILD=$(BUILD) tools/hil --watch $(SCENARIO) --out $(BUILD)/watch/$(basename $(notdir $(firstword $(subst :, ,$(SCENARIO))))) $(WATCH_ARGS)
+
+# ---- opt-in: docs/img/lcm-spy.png from a real HIL run ----
+# wam7_singular_approach (the hierarchy near the escapable singularity) in a --watch session at a
+# quarter speed, lcm-spy under Xvfb, ARM_STATUS's detail window opened with xdotool; the screenshot
+# is taken by the session mid-motion (goal 1 running with progress >= 0.4 on ARM_TRAJ_STATUS), and
+# the run's lcm-spy table checked (0 undecodable, the detail window opened, the session's exit 0).
+SPY_SHOT_DIR := $(BUILD)/spy-shot
 .PHONY: spy-screenshot
-spy-screenshot: $(LCM_JAR) $(BUILD)/bin/lcm_synth | deps
-	BUILD=$(BUILD) tools/netns-run tests/lcm/spy_screenshot.sh docs/img/lcm-spy.png
+spy-screenshot: $(LCM_JAR) $(SPY_PROBE_JAR) $(HIL_BINS) | deps
+	rm -rf $(SPY_SHOT_DIR)
+	BUILD=$(BUILD) tools/hil --watch config/scenarios/wam7_singular_approach.ini:hierarchy --out $(SPY_SHOT_DIR) \
+		--no-plots --headless --speed 0.25 --watch-early --watch-time 0.5 --spy-detail ARM_STATUS \
+		--watch-cmd 'tools/hil --traj-wait 1 --until running --progress 0.4 --timeout 60 && \
+		             import -window root $$HIL_RUN_DIR/spy-mid.png'
+	python3 -c 'import json,sys; w=json.load(open("$(SPY_SHOT_DIR)/report.json"))["watch"]; \
+		bad=w["spy_undecodable_channels"]; print("spy-screenshot: channels", sorted(w["spy_channels"]), \
+		"undecodable", bad, "detail window", w["detail_window"], "session exit", w["session_exit"]); \
+		sys.exit(1 if bad or "ARM_STATUS" not in w["spy_channels"] or not w["detail_window"] or w["session_exit"] else 0)'
+	cp $(SPY_SHOT_DIR)/spy-mid.png docs/img/lcm-spy.png
+	@echo "spy-screenshot: docs/img/lcm-spy.png from $(SPY_SHOT_DIR) (a HIL run)"
 
 # ---- benchmark: the control thread's cost of the hand-over ----
 PROGS += bench_lcm_link

@@ -84,9 +84,10 @@ def traj_of(payload):
     return ut, gid, TRAJ_STATES.get(st, "state %d" % st), prog, reason
 
 
-def traj_wait(url, goal_id, timeout_s, out=sys.stdout):
-    """Waits for ARM_TRAJ_STATUS of goal_id to reach done/rejected/aborted. Prints each new state
-    of that goal; 0 when done, 1 when rejected or aborted, 3 on timeout."""
+def traj_wait(url, goal_id, timeout_s, until="done", progress=0.0, out=sys.stdout):
+    """Waits for ARM_TRAJ_STATUS of goal_id to reach done/rejected/aborted (or, until="running",
+    to be running with progress >= progress). Prints each new state of that goal; 0 when it got
+    there, 1 when rejected or aborted, 3 on timeout."""
     s = lcm_socket(url)
     t0 = time.time()
     last = None
@@ -102,8 +103,12 @@ def traj_wait(url, goal_id, timeout_s, out=sys.stdout):
                       (goal_id, t[2], t[3], t[0] / 1e6, (": " + t[4]) if t[4] else ""))
             out.flush()
             last = t[2]
+        if t[2] == until and (until != "running" or t[3] >= progress):
+            if until == "running" and progress > 0:
+                out.write("ARM_TRAJ_STATUS goal %d: running, progress %.3f >= %.3f\n" % (goal_id, t[3], progress))
+            return 0
         if t[2] in ("done", "rejected", "aborted"):
-            return 0 if t[2] == "done" else 1
+            return 1
     out.write("ARM_TRAJ_STATUS goal %d: no end within %.0f s (last state: %s)\n" % (goal_id, timeout_s, last))
     return 3
 
@@ -193,23 +198,40 @@ def spy_rows(table):
     return [dict(zip(head, ln.split("\t"))) for ln in lines[1:-1]]
 
 
-def open_detail(channel, table, log):
+def open_detail(channel, table, log, env):
     """Double-clicks channel's row in lcm-spy's table (xdotool, at the row's screen position from
-    SpyProbe) and waits for its detail window. Returns the window id or None."""
-    rows = spy_rows(table) or []
-    row = [r for r in rows if r["channel"] == channel]
-    if not row or int(row[0]["x"]) < 0:
-        log.write("watch: %s is not in lcm-spy's table (%s)\n" % (channel, ", ".join(r["channel"] for r in rows)))
+    SpyProbe), waits for its detail window and lays the two out (table on top, detail below, as
+    in docs/img/lcm-spy.png). Returns the detail window's id or None."""
+    rows = []
+
+    def listed():
+        rows[:] = [r for r in (spy_rows(table) or []) if r["channel"] == channel and int(r["x"]) >= 0]
+        return bool(rows)
+    if not wait_for(listed, 15, 0.25):
+        log.write("watch: %s is not in lcm-spy's table\n" % channel)
         return None
-    subprocess.run(["xdotool", "mousemove", row[0]["x"], row[0]["y"], "click", "--repeat", "2", "--delay", "100",
-                    "1"], stderr=subprocess.DEVNULL)
+
+    def search(name):
+        r = subprocess.run(["xdotool", "search", "--name", name], capture_output=True, text=True, env=env)
+        return r.stdout.split()
+    main = search("^LCM Spy$")
+    if main:
+        subprocess.run(["xdotool", "windowmove", main[0], "0", "0", "windowsize", main[0], "800", "190"],
+                       stderr=subprocess.DEVNULL, env=env)
+        time.sleep(1.0)  # the table re-laid out: the row's place comes from the next SpyProbe dump
+        listed()
+    subprocess.run(["xdotool", "mousemove", rows[0]["x"], rows[0]["y"], "click", "--repeat", "2", "--delay", "100",
+                    "1"], stderr=subprocess.DEVNULL, env=env)
     win = []
 
     def found():
-        r = subprocess.run(["xdotool", "search", "--name", "^%s$" % channel], capture_output=True, text=True)
-        win[:] = r.stdout.split()
+        win[:] = search("^%s$" % channel)
         return bool(win)
-    return win[0] if wait_for(found, 10, 0.25) else None
+    if not wait_for(found, 10, 0.25):
+        return None
+    subprocess.run(["xdotool", "windowmove", win[0], "0", "195", "windowsize", win[0], "800", "705"],
+                   stderr=subprocess.DEVNULL, env=env)
+    return win[0]
 
 
 def session(run_dir, scen, ctl_cmd, build, url, opts):
@@ -236,12 +258,17 @@ def session(run_dir, scen, ctl_cmd, build, url, opts):
         return p
     try:
         headless = not env.get("DISPLAY") or opts["headless"]
+        if not headless and env["DISPLAY"].split(":")[0] not in ("", "unix"):
+            # a TCP display (ssh -X: localhost:10) is the host's loopback, not the namespace's
+            log.write("watch: $DISPLAY %s is a network display, unreachable from the run's namespace: "
+                      "lcm-spy under Xvfb instead\n" % env["DISPLAY"])
+            headless = True
         if opts["spy"] and headless:
             if not shutil.which("Xvfb"):
                 res["message"] = "no $DISPLAY and no Xvfb (apt-get install xvfb) for lcm-spy"
                 return res
             dpy = free_display()
-            start("xvfb", ["Xvfb", dpy, "-screen", "0", "1024x900x24", "-nolisten", "tcp"])
+            start("xvfb", ["Xvfb", dpy, "-screen", "0", "800x900x24", "-nolisten", "tcp"])
             env["DISPLAY"] = dpy
             if not wait_for(lambda: os.path.exists("/tmp/.X11-unix/X" + dpy[1:]), 10):
                 res["message"] = "Xvfb %s did not start (see xvfb.log)" % dpy
@@ -272,7 +299,8 @@ def session(run_dir, scen, ctl_cmd, build, url, opts):
                 return True
             txt = open(alog).read()
             return txt.count("(goal_done)") >= n_goals and "hold (enable)" in txt
-        wait_for(scenario_done, opts["wait_s"], 0.1)
+        if not opts.get("early"):
+            wait_for(scenario_done, opts["wait_s"], 0.1)
         if ctl.poll() is not None:
             res["message"] = "armctl exited %d during the scenario (see armctl.log)" % ctl.returncode
             return res
@@ -280,8 +308,18 @@ def session(run_dir, scen, ctl_cmd, build, url, opts):
                   (os.path.basename(scen), mode, opts["speed"], env.get("DISPLAY", "-"),
                    " (Xvfb: screenshot at the end)" if opts["spy"] and headless else "", url))
         if opts["detail"] and opts["spy"]:
-            if open_detail(opts["detail"], table, log) is None:
+            res["detail_window"] = open_detail(opts["detail"], table, log, env)
+            if res["detail_window"] is None:
                 log.write("watch: the %s detail window did not open\n" % opts["detail"])
+        in_session = threading.Event()
+        in_session.set()
+
+        def tell_end():
+            ctl.wait()
+            if in_session.is_set():
+                log.write("\nwatch: armctl ended (exit %d: the scenario's tail_s is over): the run is done, "
+                          "exit the session\n" % ctl.returncode)
+        threading.Thread(target=tell_end, daemon=True).start()
         if opts["cmd"] is not None:
             sh = subprocess.run(["bash", "-c", opts["cmd"]], env=env, cwd=ROOT)
         elif sys.stdin.isatty():
@@ -296,6 +334,7 @@ def session(run_dir, scen, ctl_cmd, build, url, opts):
             sh = subprocess.run(["bash", "--rcfile", rc, "-i"], env=env, cwd=ROOT)
         else:
             sh = subprocess.run(["bash", "-s"], env=env, cwd=ROOT, stdin=sys.stdin)
+        in_session.clear()
         res["session_exit"] = sh.returncode
         if opts["spy"]:
             time.sleep(1.0)  # one more table dump after the last messages

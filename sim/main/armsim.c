@@ -211,13 +211,54 @@ static int dump_objects(const chain_model_t *m, const sim_config_t *scfg, const 
     return ss.n_objects == n_obj ? 0 : 3;
 }
 
-static void usage(void)
+/* armsim's options: name, its value (NULL: a flag) and a one-line description (--help). */
+typedef struct {
+    const char *name;
+    const char *value;
+    const char *help;
+} opt_t;
+static const opt_t OPTS[] = {
+    {"--scenario", "FILE", "the scenario (config/scenarios/*.ini): robot, start, mount, scene, [sim] settings"},
+    {"--can", "IFACE", "the SocketCAN interface the emulated pucks answer on (default: the robot config's interface, vcan0)"},
+    {"--mode", "lockstep|realtime", "lockstep: the CAN traffic is the clock; realtime: the wall clock (default: the scenario's)"},
+    {"--lcm-url", "URL", "the LCM bus for SIM_GROUND_TRUTH and the pendant's operator commands (default: LCM's, $LCM_DEFAULT_URL)"},
+    {"--no-lcm", NULL, "publish nothing on LCM"},
+    {"--summary", "FILE.json", "write the run's summary (ground truth, CAN load, safety faults) to FILE at exit"},
+    {"--ready-file", "FILE", "create FILE once the pucks listen on CAN (tools/hil waits for it)"},
+    {"--idle-exit", "S", "once stepped, exit when no CAN frame has arrived for S > 0 seconds (default 3)"},
+    {"--sim-config", "FILE", "the simulator's parameters (default config/sim/<robot>.ini, built-in defaults without it)"},
+    {"--fault", "KEY=VALUE", "inject a simulator fault (repeatable, at most 16; docs/faults.md)"},
+    {"--dump-objects", "FILE.json", "build the world (scene, debris settled), write objects and tool pose to FILE, exit"},
+    {"--help", NULL, "print this and exit"},
+};
+#define N_OPTS ((int)(sizeof OPTS / sizeof OPTS[0]))
+
+static void opt_line(FILE *f, const opt_t *o)
 {
-    fprintf(stderr, "usage: armsim --scenario FILE [--can vcan0] [--mode lockstep|realtime] [--lcm-url URL | --no-lcm]\n"
-                    "              [--summary FILE.json] [--ready-file FILE] [--idle-exit S] [--sim-config FILE]\n"
-                    "              [--fault KEY=VALUE ...] [--dump-objects FILE.json]\n"
-                    "  --dump-objects: build the world (scene, debris settled), write the objects' sizes and\n"
-                    "                  poses and the tool pose (world frame) to FILE, exit (no CAN, no LCM)\n");
+    char head[48];
+    snprintf(head, sizeof head, "%s%s%s", o->name, o->value ? " " : "", o->value ? o->value : "");
+    fprintf(f, "  %-32s %s\n", head, o->help);
+}
+
+/* The description line of option name (for refusing it), nothing when it is not an option. */
+static void opt_refuse(const char *name)
+{
+    for (int i = 0; i < N_OPTS; i++) {
+        if (strcmp(OPTS[i].name, name) == 0) {
+            opt_line(stderr, &OPTS[i]);
+            return;
+        }
+    }
+    fprintf(stderr, "  (armsim --help lists the options)\n");
+}
+
+static void usage(FILE *f)
+{
+    fprintf(f, "usage: armsim --scenario FILE [OPTIONS]\n"
+               "The simulated robot: the ODE world and the emulated Barrett pucks on CAN (docs/hil.md).\n");
+    for (int i = 0; i < N_OPTS; i++) {
+        opt_line(f, &OPTS[i]);
+    }
 }
 
 int main(int argc, char **argv)
@@ -230,12 +271,28 @@ int main(int argc, char **argv)
     int n_faults = 0;
     for (int i = 1; i < argc; i++) {
         const char *k = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
+        if (strcmp(k, "--help") == 0 || strcmp(k, "-h") == 0) {
+            usage(stdout);
+            return 0;
+        }
         if (strcmp(k, "--no-lcm") == 0) {
             no_lcm = true;
             continue;
         }
+        const opt_t *o = NULL;
+        for (int j = 0; j < N_OPTS; j++) {
+            if (strcmp(OPTS[j].name, k) == 0) {
+                o = &OPTS[j];
+            }
+        }
+        if (o == NULL) {
+            fprintf(stderr, "armsim: unknown option '%s'\n", k);
+            opt_refuse(k);
+            return 2;
+        }
         if (v == NULL) {
-            usage();
+            fprintf(stderr, "armsim: %s needs a value\n", k);
+            opt_refuse(k);
             return 2;
         }
         if (strcmp(k, "--scenario") == 0) {
@@ -243,6 +300,11 @@ int main(int argc, char **argv)
         } else if (strcmp(k, "--can") == 0) {
             ifname = v;
         } else if (strcmp(k, "--mode") == 0) {
+            if (strcmp(v, "lockstep") != 0 && strcmp(v, "realtime") != 0) {
+                fprintf(stderr, "armsim: --mode: '%s' is not lockstep or realtime\n", v);
+                opt_refuse(k);
+                return 2;
+            }
             mode = v;
         } else if (strcmp(k, "--lcm-url") == 0) {
             url = v;
@@ -255,22 +317,26 @@ int main(int argc, char **argv)
         } else if (strcmp(k, "--sim-config") == 0) {
             simcfg = v;
         } else if (strcmp(k, "--idle-exit") == 0) {
-            idle_exit = atof(v);
+            char *end;
+            idle_exit = strtod(v, &end);
+            if (end == v || *end != '\0' || !isfinite(idle_exit) || idle_exit <= 0) {
+                fprintf(stderr, "armsim: --idle-exit: '%s' is not a number of seconds > 0\n", v);
+                opt_refuse(k);
+                return 2;
+            }
         } else if (strcmp(k, "--fault") == 0) {
             if (n_faults >= 16) {
                 fprintf(stderr, "armsim: at most 16 --fault options\n");
+                opt_refuse(k);
                 return 2;
             }
             faults[n_faults++] = v;
-        } else {
-            fprintf(stderr, "armsim: unknown option '%s'\n", k);
-            usage();
-            return 2;
         }
         i++;
     }
     if (scenario == NULL) {
-        usage();
+        fprintf(stderr, "armsim: --scenario FILE is needed\n");
+        usage(stderr);
         return 2;
     }
     char err[512];
