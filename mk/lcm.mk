@@ -93,7 +93,8 @@ TEST_CMD_lcm-tools := BUILD=$(BUILD) tools/netns-run tests/lcm/tools_check.sh
 # completed on ARM_TRAJ_STATUS, lcm-spy's table all decoded, its screenshot), tools/replay on a demo
 # run and on a tools/record log (0 undecodable in lcm-spy's table).
 TEST_BUILD_EXTRA += $(SPY_PROBE_JAR)
-TEST_LABELS += hil-watch hil-replay hil-jobs
+TEST_LABELS += hil-watch hil-replay hil-jobs hil-help
+TEST_CMD_hil-help := BUILD=$(BUILD) tests/hil/help_check.sh
 TEST_CMD_hil-jobs := BUILD=$(BUILD) tests/hil/jobs_check.py
 TEST_CMD_hil-watch := BUILD=$(BUILD) tests/hil/watch_check.py
 TEST_CMD_hil-replay := BUILD=$(BUILD) tests/hil/replay_check.sh

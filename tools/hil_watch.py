@@ -324,9 +324,11 @@ def session(run_dir, scen, ctl_cmd, build, url, opts):
             sh = subprocess.run(["bash", "-c", opts["cmd"]], env=env, cwd=ROOT)
         elif sys.stdin.isatty():
             log.write("watch: a shell with armcmd on PATH and LCM_DEFAULT_URL set; e.g.\n"
-                      "  armcmd goal --to X,Y,Z --speed 0.05 --id 5 && hil-wait 5\n"
-                      "  armcmd estop | reset | enable | home\n"
-                      "exit (or Ctrl-D) ends the session.\n")
+                      "  armcmd --joints N goal --to X,Y,Z --speed 0.05 --id 5 && hil-wait 5   (N: the arm's joints)\n"
+                      "  armcmd home | idle | estop   (an E-stop ends a scenario run 0.5 s later)\n"
+                      "  import -window root $HIL_RUN_DIR/now.png   (a screenshot, under Xvfb)\n"
+                      "The controller takes goals for %g simulated s after the scenario; exit (Ctrl-D) ends "
+                      "the session.\n" % opts.get("watch_time", 60))
             rc = os.path.join(run_dir, "watch.bashrc")
             with open(rc, "w") as fh:
                 fh.write("PS1='hil-watch> '\nhil-wait() { %s --traj-wait \"$1\" --timeout \"${2:-60}\"; }\n" %
