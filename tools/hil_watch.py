@@ -169,11 +169,23 @@ class Pacer(threading.Thread):
 
 # ---- the session -------------------------------------------------------------------------
 
-def free_display():
-    for n in range(90, 200):
-        if not os.path.exists("/tmp/.X%d-lock" % n) and not os.path.exists("/tmp/.X11-unix/X%d" % n):
-            return ":%d" % n
-    return ":199"
+def start_xvfb(geometry, logpath, env):
+    """Starts Xvfb on a display it picks itself (-displayfd: the first free one, so
+    concurrent sessions never collide) and waits until it serves. Returns (process, ":N") or
+    (None, message)."""
+    r, w = os.pipe()
+    p = subprocess.Popen(["Xvfb", "-displayfd", str(w), "-screen", "0", geometry, "-nolisten", "tcp"],
+                         pass_fds=(w,), stdout=subprocess.DEVNULL, stdin=subprocess.DEVNULL,
+                         stderr=open(logpath, "w"), env=env)
+    os.close(w)
+    with os.fdopen(r) as fh:
+        num = fh.readline().strip()  # written once the server is ready; EOF if it died
+    if not num.isdigit():
+        if p.poll() is None:
+            p.kill()
+        p.wait()
+        return None, "Xvfb did not start (see %s)" % logpath
+    return p, ":" + num
 
 
 def wait_for(pred, timeout, step=0.1):
@@ -267,12 +279,12 @@ def session(run_dir, scen, ctl_cmd, build, url, opts):
             if not shutil.which("Xvfb"):
                 res["message"] = "no $DISPLAY and no Xvfb (apt-get install xvfb) for lcm-spy"
                 return res
-            dpy = free_display()
-            start("xvfb", ["Xvfb", dpy, "-screen", "0", "800x900x24", "-nolisten", "tcp"])
-            env["DISPLAY"] = dpy
-            if not wait_for(lambda: os.path.exists("/tmp/.X11-unix/X" + dpy[1:]), 10):
-                res["message"] = "Xvfb %s did not start (see xvfb.log)" % dpy
+            xp, dpy = start_xvfb("800x900x24", os.path.join(run_dir, "xvfb.log"), env)
+            if xp is None:
+                res["message"] = dpy
                 return res
+            procs.append(("xvfb", xp))
+            env["DISPLAY"] = dpy
         res["display"] = env.get("DISPLAY") if opts["spy"] else None
         res["headless"] = headless
         if shutil.which("lcm-logger"):
