@@ -7,6 +7,8 @@
  *   armsim --scenario FILE [--can vcan0] [--mode lockstep|realtime]
  *          [--lcm-url URL | --no-lcm] [--summary FILE.json] [--ready-file FILE]
  *          [--idle-exit S] [--sim-config FILE] [--fault KEY=VALUE ...]
+ *   armsim --help   (every option with a one-line description: OPTS below; an unknown option or a
+ *                    bad value is refused with its line, exit 2)
  *
  * It runs until SIGINT/SIGTERM or until no frame has arrived for --idle-exit
  * seconds (default 3) after the controller started stepping it; then it
