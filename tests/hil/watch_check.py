@@ -7,13 +7,14 @@
   completed (done) live, the same in the run's log, the controller counted 2 goals done (the
   scenario's and ours); lcm-spy's own table (SpyProbe) shows every channel of the run decoded
   (Type a type name, Undecodable 0, messages > 0); the screenshot has text in each of those rows'
-  Type cells and none in the row below; the run was paced (simulated time not ahead of the wall
-  clock, the pacer held the controller).
+  Type cells and none in the row below; the run was paced: in the run's log, simulated time
+  (ARM_JOINT_STATE's utime) never runs more than 0.25 s ahead of lcm-logger's wall-clock stamps.
 Prints PASS:/FAIL: lines; exits 1 on any failure.
 """
 import csv
 import json
 import os
+import struct
 import subprocess
 import sys
 
@@ -88,11 +89,36 @@ def main():
           len(rows) >= len(want) and len(text_rows) == len(rows) and below is not None and below > 0.8,
           "%s: %d/%d rows with text, row below: darkest %s" %
           (os.path.relpath(png, ROOT), len(text_rows), len(rows), below))
-    check("paced in real time (the pacer held the controller, simulated time <= wall time)",
-          (w.get("paced_hold_s") or 0) > 0.2 and rep["duration_s"] <= rep["wall_s"],
-          "simulated %.3f s, session wall %.3f s, held %.3f s, max lag %.3f s" %
-          (rep["duration_s"], rep["wall_s"], w.get("paced_hold_s") or 0, w.get("paced_max_lag_s") or 0))
+    # pacing, measured from the log alone: lcm-logger's receive time (wall) against the messages'
+    # own utime (simulated) on ARM_JOINT_STATE; unpaced lockstep runs several times faster than that
+    lead = sim_lead(os.path.join(out, "run.lcmlog"))
+    check("paced in real time: simulated time never more than 0.25 s ahead of the wall clock (from the log)",
+          lead is not None and lead[0] <= 0.25 and lead[1] > 1.0,
+          "largest lead %.3f s over %.2f s of simulated time; the pacer held armctl %.3f s, max lag %.3f s" %
+          ((lead or (-1, -1))[0], (lead or (-1, -1))[1], w.get("paced_hold_s") or 0, w.get("paced_max_lag_s") or 0))
 
+
+def sim_lead(log):
+    """(largest (simulated - wall) time since the first ARM_JOINT_STATE message of an LCM log,
+    simulated seconds covered), None without such messages."""
+    first, lead, span = None, None, 0.0
+    with open(log, "rb") as fh:
+        while True:
+            h = fh.read(28)
+            if len(h) < 28:
+                break
+            _, _, ts, cl, dl = struct.unpack(">IqqII", h)
+            ch = fh.read(cl)
+            data = fh.read(dl)
+            if ch != b"ARM_JOINT_STATE" or len(data) < 16:
+                continue
+            ut = struct.unpack(">q", data[8:16])[0]
+            if first is None:
+                first = (ts, ut)
+            d = (ut - first[1]) / 1e6 - (ts - first[0]) / 1e6
+            lead = d if lead is None else max(lead, d)
+            span = (ut - first[1]) / 1e6
+    return None if lead is None else (lead, span)
 
 if __name__ == "__main__":
     main()
