@@ -8,7 +8,7 @@
 DEPS_PKGS += libccd-dev
 
 LIBS += armprox
-LIB_SRCS_armprox := firmware/hal/proximity_ccd.c
+LIB_SRCS_armprox := firmware/hal/proximity_ccd.c firmware/app/app_obstacles.c
 LIB_VARIANTS_armprox := double asan
 PROX_LDLIBS := $(shell pkg-config --libs ccd 2>/dev/null || echo -lccd) -linih
 
@@ -28,3 +28,7 @@ BENCH_TARGETS += bench-obstacles
 bench-obstacles: $(BUILD)/bin/bench_obstacles
 	@mkdir -p $(BUILD)/bench
 	$(BUILD)/bin/bench_obstacles config/robots/wam7.ini config/robots/wam7_collision.ini $(BUILD)/bench/obstacles.json
+
+# The controller's obstacle set (firmware/app/app_obstacles.c, in armprox): tests/app link it.
+TESTDIR_LIBS_app := armprox $(TESTDIR_LIBS_app)
+TESTDIR_LDLIBS_app += $(PROX_LDLIBS)

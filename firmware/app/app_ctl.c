@@ -877,6 +877,13 @@ static void update_metrics(app_ctl_t *a, bool active)
     }
 }
 
+void app_ctl_set_proximity_source(app_ctl_t *a, app_proximity_fn fn, void *ctx)
+{
+    a->prox_fn = fn;
+    a->prox_ctx = ctx;
+    a->n_prox = 0;
+}
+
 void app_ctl_set_cycle_time(app_ctl_t *a, double dt_s)
 {
     a->dt_meas_s = isfinite(dt_s) && dt_s > 0 ? dt_s : 0;
@@ -936,6 +943,10 @@ static bool cycle_measure(app_ctl_t *a, const real_t *q_meas, kin_state_t *ks, d
         memset(a->tau_ext, 0, sizeof a->tau_ext);
         memcpy(a->tau_f, a->tau, sizeof a->tau_f);
         memcpy(a->tau_f_in_prev, a->tau, sizeof a->tau_f_in_prev);
+    }
+    if (kin_ok && a->prox_fn != NULL && a->moving) {
+        int np = a->prox_fn(a->prox_ctx, ks, a->prox, STRATEGY_MAX_PROXIMITIES);
+        a->n_prox = np < 0 ? 0 : (np > STRATEGY_MAX_PROXIMITIES ? STRATEGY_MAX_PROXIMITIES : np);
     }
     *dt_out = dt;
     return kin_ok;

@@ -92,6 +92,13 @@ enum {
     APP_POLICY_COUNT = 8
 };
 
+/**
+ * A source of link–obstacle proximities: fills out (at most cap, nearest first) for the
+ * configuration of ks, returns their count. Called by app_ctl_cycle with the cycle's own
+ * kinematics pass while a line runs (app_obstacles_proximities is one).
+ */
+typedef int (*app_proximity_fn)(void *ctx, const kin_state_t *ks, proximity_t *out, int cap);
+
 /** A goal, in the base frame. */
 typedef struct {
     int32_t goal_id;
@@ -231,6 +238,8 @@ typedef struct {
     real_t tau_f_in_prev[CHAIN_MAX_JOINTS];
     bool tau_ext_valid;
     bool torque_was_on; /* the last cycle commanded torques (the observer's input) */
+    app_proximity_fn prox_fn; /* app_ctl_set_proximity_source */
+    void *prox_ctx;
     uint32_t obs_updates;
 
     /* last cycle */
@@ -341,6 +350,9 @@ void app_ctl_set_proximities(app_ctl_t *a, const proximity_t *p, int n);
  * stall_fault_s it is a fault (overrun). Not called (lockstep): the nominal period.
  */
 void app_ctl_set_cycle_time(app_ctl_t *a, double dt_s);
+
+/** Sets the proximity source (NULL: none; app_ctl_set_proximities' fixed set is used as before). */
+void app_ctl_set_proximity_source(app_ctl_t *a, app_proximity_fn fn, void *ctx);
 
 /** One control cycle from the measured positions q_meas (rad). link_ok false → fault. */
 void app_ctl_cycle(app_ctl_t *a, const real_t *q_meas, bool link_ok, app_cycle_out_t *out);
