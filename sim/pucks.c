@@ -137,7 +137,7 @@ static int puck_on_frame(pucks_t *pk, int i, const can_frame_t *f, can_frame_t *
         if (r.code == C_P && !reset) {
             double q[PUCK_MAX_MOTORS], qd[PUCK_MAX_MOTORS];
             world_state(pk, q, qd);
-            if (puck_encode_position(out, p->node_id, wrap22(pucks_counts(pk, i, q))) != PUCK_OK) {
+            if (puck_encode_position_form(out, p->node_id, wrap22(pucks_counts(pk, i, q)), pk->pos_form) != PUCK_OK) {
                 return 0;
             }
             pk->stats.position_replies++;
@@ -167,6 +167,9 @@ static int puck_on_frame(pucks_t *pk, int i, const can_frame_t *f, can_frame_t *
         break;
     }
     case C_MODE:
+        if (r.value == PUCK_MODE_TORQUE && pk->has_safety && pk->sm.mode != SAFETY_MODE_ACTIVE) {
+            break; /* no motor power unless the safety module is ACTIVE: the puck keeps its mode */
+        }
         p->props[C_MODE] = r.value;
         p->torque_cmd = 0;
         break;
@@ -191,6 +194,9 @@ int pucks_on_frame(pucks_t *pk, const can_frame_t *f, int64_t now_us, can_frame_
 {
     int k = 0;
     pk->stats.frames_in++;
+    if (pk->rx_log != NULL && pk->rx_log_n < pk->rx_log_cap) {
+        pk->rx_log[pk->rx_log_n++] = *f;
+    }
     if (pk->has_safety) {
         /* the safety module's own broadcast is never received back (sender), but a host SET MODE to the group is */
         k += safety_module_on_frame(&pk->sm, f, now_us, out + k, max - k);

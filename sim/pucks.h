@@ -17,8 +17,15 @@
  *     in MODE TORQUE the motor applies pt/IPNM N·m (saturated at ±8191
  *     counts), in IDLE it ignores the command and brakes (viscous,
  *     brake_nm_s_rad per joint), joint torques through j2mpᵀ.
+ *   - Position replies in libbarrett's form [00MMMMMM] by default, or in the
+ *     SET-style form with bit 7 of byte 0 set (pos_form, puck.h).
+ *   - SET MODE = TORQUE from the host is taken only while the safety module is
+ *     ACTIVE (it powers the motors; project model of the safety module's gate),
+ *     else the puck stays in its mode (a GET MODE then tells the host).
  *   - Any other GET answers the property's value on (id<<5)|0x406; SETs write
  *     it (unknown codes are ignored, as the firmware does).
+ *   - rx_log (optional, caller's buffer): every frame the emulation receives, in
+ *     order (the pucks' view of the bus, for tests of the host's sequences).
  */
 #ifndef ARM_SIM_PUCKS_H
 #define ARM_SIM_PUCKS_H
@@ -64,6 +71,10 @@ typedef struct {
     double brake_nm_s_rad;       /* IDLE braking, joint N·m per rad/s */
     bool auto_activate;          /* press activate by itself once zeroed (HIL without an operator) */
     int64_t auto_activate_at_us; /* -1 until ZERO = 1 was seen */
+    puck_pos_form_t pos_form;    /* form of the position replies (default PUCK_POS_FORM_LIBBARRETT) */
+    can_frame_t *rx_log;         /* NULL, or room for rx_log_cap frames the emulation receives */
+    int rx_log_cap;
+    int rx_log_n;                /* frames logged (stops at rx_log_cap) */
     pucks_stats_t stats;
 } pucks_t;
 

@@ -33,6 +33,8 @@ const char *app_fault_name(app_fault_t f)
         return "command_refused";
     case APP_FAULT_SAFETY_IDLE:
         return "safety_idle";
+    case APP_FAULT_TORQUE_MODE:
+        return "torque_mode";
     }
     return "?";
 }
@@ -57,6 +59,12 @@ void app_params_default(app_params_t *p, const chain_model_t *m)
     p->limit_fault_margin_rad = 0.01;
     p->start_tolerance_m = 0.01;
     p->workspace_z_min_m = -10.0;
+    /* [PRJ] enable's ease-in: 0.05 s = 25 cycles at 500 Hz; the arm sags under gravity for that long
+     * (measured in docs/can.md "Torque mode") */
+    p->torque_ramp_s = 0.05;
+    /* [PRJ] a puck answers a GET in about 1 ms (one reply frame, 77 µs on the wire, wam.md §3); 50 ms is 25
+     * cycles at 500 Hz, short because pucks that did switch hold zero torque meanwhile */
+    p->torque_confirm_timeout_s = 0.05;
     p->gains.n = m->n_joints;
     for (int i = 0; i < m->n_joints; i++) {
         p->gains.kp[i] = r_from_double(lb_kp[i]);
@@ -93,9 +101,19 @@ int app_ctl_event(app_ctl_t *a, sup_event_t ev, app_fault_t fault, const char *r
 {
     sup_transition_t t;
     sup_state_t before = a->sup.state;
+    /* torque only with every puck confirmed in MODE = torque (app_ctl_request_enable) */
+    if (ev == SUP_EV_ENABLE && !supervisor_output(&a->sup).torque_enabled && !a->pucks_torque_ok) {
+        return -1;
+    }
     sup_result_t r = supervisor_event(&a->sup, ev, (int32_t)fault, a->cycle, &t);
     if (r != SUP_OK) {
         return -1;
+    }
+    if (!supervisor_output(&a->sup).torque_enabled) {
+        a->pucks_torque_ok = false; /* the pucks go IDLE: the next enable needs a new confirmation */
+    }
+    if (a->sup.state != SUP_IDLE) {
+        a->enable_pending = false;
     }
     if (t.from != t.to || ev == SUP_EV_FAULT) {
         a->prev_state = (int)before;
@@ -124,8 +142,49 @@ int app_ctl_event(app_ctl_t *a, sup_event_t ev, app_fault_t fault, const char *r
         memcpy(a->q_sp, a->q, sizeof a->q_sp);
         memset(a->qd_sp, 0, sizeof a->qd_sp);
         servo_reset(&a->servo);
+        a->ramp_t_s = 0.0;
     }
     return 0;
+}
+
+int app_ctl_request_enable(app_ctl_t *a, const char *reason)
+{
+    if (a->sup.state != SUP_IDLE || a->pucks_torque_ok) {
+        return app_ctl_event(a, SUP_EV_ENABLE, APP_FAULT_NONE, reason);
+    }
+    a->enable_pending = true;
+    snprintf(a->enable_reason, sizeof a->enable_reason, "%s", reason ? reason : "");
+    return 0;
+}
+
+void app_ctl_set_pucks_torque(app_ctl_t *a, app_torque_t st, const char *text)
+{
+    a->pucks_torque = st;
+    snprintf(a->pucks_torque_text, sizeof a->pucks_torque_text, "%s", text ? text : "");
+    if (st != APP_TORQUE_CONFIRMED) {
+        a->pucks_torque_ok = false;
+    } else if (a->enable_pending) {
+        a->pucks_torque_ok = true; /* confirmed for this enable (asked after the pucks were last idled) */
+    }
+}
+
+/* The pending enable, at the start of a cycle: HOLD once confirmed, a fault on the timeout. */
+static void enable_step(app_ctl_t *a)
+{
+    if (!a->enable_pending) {
+        return;
+    }
+    char why[APP_REASON_LEN];
+    if (a->pucks_torque_ok) {
+        snprintf(why, sizeof why, "%.80s; %.40s, torque eases in over %.3f s", a->enable_reason,
+                 a->pucks_torque_text, a->p.torque_ramp_s);
+        a->enable_pending = false;
+        (void)app_ctl_event(a, SUP_EV_ENABLE, APP_FAULT_NONE, why);
+    } else if (a->pucks_torque == APP_TORQUE_TIMEOUT) {
+        snprintf(why, sizeof why, "enable failed: %.120s", a->pucks_torque_text);
+        a->enable_pending = false;
+        (void)app_ctl_event(a, SUP_EV_FAULT, APP_FAULT_TORQUE_MODE, why);
+    }
 }
 
 int app_ctl_init(app_ctl_t *a, const chain_model_t *m, const app_params_t *p, const real_t *q0, char *err,
@@ -137,6 +196,12 @@ int app_ctl_init(app_ctl_t *a, const chain_model_t *m, const app_params_t *p, co
     a->n = m->n_joints;
     if (!(p->rate_hz >= 1.0 && p->rate_hz <= 4000.0)) {
         snprintf(err, errlen, "control rate %g Hz outside 1..4000", p->rate_hz);
+        return -1;
+    }
+    if (!(p->torque_ramp_s > 0 && p->torque_ramp_s <= 5.0) ||
+        !(p->torque_confirm_timeout_s > 0 && p->torque_confirm_timeout_s <= 5.0)) {
+        snprintf(err, errlen, "enable: torque ramp %g s or torque-mode confirmation timeout %g s outside (0, 5]",
+                 p->torque_ramp_s, p->torque_confirm_timeout_s);
         return -1;
     }
     a->dt_s = 1.0 / p->rate_hz;
@@ -201,7 +266,9 @@ int app_ctl_command(app_ctl_t *a, app_cmd_t cmd, const char *source)
         return -1;
     }
     snprintf(why, sizeof why, "operator %s from %s", supervisor_event_name(ev), src);
-    if (app_ctl_event(a, ev, ev == SUP_EV_ESTOP ? APP_FAULT_SAFETY_ESTOP : APP_FAULT_NONE, why) != 0) {
+    int rc = ev == SUP_EV_ENABLE ? app_ctl_request_enable(a, why)
+                                 : app_ctl_event(a, ev, ev == SUP_EV_ESTOP ? APP_FAULT_SAFETY_ESTOP : APP_FAULT_NONE, why);
+    if (rc != 0) {
         snprintf(why, sizeof why, "operator %s from %s refused in state %s: %s", supervisor_event_name(ev), src,
                  supervisor_state_name(a->sup.state), supervisor_refusal_reason(a->sup.state, ev));
         push_fault(a, APP_FAULT_COMMAND_REFUSED, 0, why);
@@ -844,6 +911,7 @@ void app_ctl_cycle(app_ctl_t *a, const real_t *q_meas, bool link_ok, app_cycle_o
         app_ctl_event(a, SUP_EV_FAULT, APP_FAULT_SAFETY_IDLE, a->safety_text);
     }
     a->safety_in = APP_SAFETY_OK;
+    enable_step(a);
     /* checks on the measurements: faults before anything moves */
     if (!link_ok && a->sup.state != SUP_FAULT && a->sup.state != SUP_ESTOP && a->sup.state != SUP_INIT) {
         app_ctl_event(a, SUP_EV_FAULT, APP_FAULT_CAN_LINK, "CAN link fault: pucks stopped answering");
@@ -956,12 +1024,20 @@ void app_ctl_cycle(app_ctl_t *a, const real_t *q_meas, bool link_ok, app_cycle_o
 
     so = supervisor_output(&a->sup);
     out->torque_enabled = so.torque_enabled;
-    out->pucks_idle = so.pucks_idle;
+    out->pucks_idle = so.pucks_idle && !(a->enable_pending && a->sup.state == SUP_IDLE);
     if (so.torque_enabled) {
         int sat = servo_update(&a->servo, a->q_sp, a->qd_sp, a->q, a->qd, kin_ok ? a->tau_g : NULL, NULL, a->tau);
         if (sat > 0) {
             a->met.saturated_cycles++;
         }
+        /* enable's ease-in: |τ| grows linearly from zero over torque_ramp_s, never the full torque at once */
+        if (a->ramp_t_s < a->p.torque_ramp_s) {
+            real_t k = r_from_double(a->ramp_t_s / a->p.torque_ramp_s);
+            for (int i = 0; i < n; i++) {
+                a->tau[i] = r_mul(a->tau[i], k);
+            }
+        }
+        a->ramp_t_s += a->dt_s;
     } else {
         memset(a->tau, 0, sizeof a->tau);
         memcpy(a->q_sp, a->q, sizeof a->q_sp);

@@ -40,7 +40,11 @@ typedef enum {
     APP_FAULT_TRACKING = 8,       /* |p_d − p| beyond tracking_fault_m */
     APP_FAULT_COMMAND_REFUSED = 9, /* an operator command not accepted in this state (info) */
     APP_FAULT_SAFETY_IDLE = 10,   /* the safety module idled the pucks while torque was on (its torque/velocity/heartbeat fault) */
+    APP_FAULT_TORQUE_MODE = 11,   /* enable: a puck did not confirm MODE = torque in time */
 } app_fault_t;
+
+/** The pucks' torque mode as the bus reports it (same values as wam_torque_state_t). */
+typedef enum { APP_TORQUE_OFF = 0, APP_TORQUE_PENDING = 1, APP_TORQUE_CONFIRMED = 2, APP_TORQUE_TIMEOUT = 3 } app_torque_t;
 
 /** The safety module's verdict as wam_bus reports it (same values as wam_safety_event_t). */
 typedef enum { APP_SAFETY_OK = 0, APP_SAFETY_IDLED = 1, APP_SAFETY_ESTOP = 2 } app_safety_t;
@@ -62,6 +66,8 @@ typedef struct {
     double limit_fault_margin_rad; /* q outside [q_min − this, q_max + this] → fault */
     double start_tolerance_m;     /* a line's start must be this close to the current set-point */
     double workspace_z_min_m;     /* targets below this (base frame) are refused (the floor / table) */
+    double torque_ramp_s;         /* enable: the torques ease in from zero over this time (s, > 0) */
+    double torque_confirm_timeout_s; /* enable: every puck must confirm MODE = torque within this (s) */
     servo_gains_t gains;
     redundancy_params_t rp;       /* the controller config (redundancy resolution) */
 } app_params_t;
@@ -214,6 +220,13 @@ typedef struct {
     int faults_n;
     char state_reason[APP_REASON_LEN];
     int prev_state;
+    /* enable: HOLD only once every puck confirmed MODE = torque (app_ctl_set_pucks_torque) */
+    bool enable_pending;                   /* enable asked in IDLE, waiting for the confirmation */
+    bool pucks_torque_ok;                  /* confirmed since torque was last off */
+    app_torque_t pucks_torque;             /* the bus's last report */
+    char pucks_torque_text[APP_REASON_LEN];
+    char enable_reason[APP_REASON_LEN];
+    double ramp_t_s;                       /* time since torque came on (the ease-in) */
     app_safety_t safety_in;                /* a new safety-module report for the next cycle (app_ctl_set_safety) */
     char safety_text[APP_REASON_LEN];
 
@@ -224,7 +237,7 @@ typedef struct {
 typedef struct {
     real_t tau_nm[CHAIN_MAX_JOINTS]; /* joint torques to send (zeros unless torque is enabled) */
     bool torque_enabled;
-    bool pucks_idle;
+    bool pucks_idle;   /* the pucks must be in MODE IDLE; false: in MODE TORQUE (torque on, or enable pending) */
 } app_cycle_out_t;
 
 /**
@@ -237,6 +250,22 @@ int app_ctl_init(app_ctl_t *a, const chain_model_t *m, const app_params_t *p, co
 
 /** Applies a supervisor event with a reason (recorded for publishing). Returns 0 if accepted. */
 int app_ctl_event(app_ctl_t *a, sup_event_t ev, app_fault_t fault, const char *reason);
+
+/**
+ * Asks for torque (the operator's enable, or start-up once the safety module is active): in IDLE
+ * the arm stays IDLE with zero torque and the cycle output asks the pucks for MODE = torque
+ * (pucks_idle false); HOLD is entered (with reason) only once app_ctl_set_pucks_torque reports
+ * every puck confirmed; a timeout faults (code torque_mode). After HOLD the torques ease in
+ * linearly from zero over torque_ramp_s. Refused (returns -1) where the supervisor refuses enable.
+ */
+int app_ctl_request_enable(app_ctl_t *a, const char *reason);
+
+/**
+ * The bus's torque-mode handshake (wam_bus_torque) with its text, taken each cycle before
+ * app_ctl_cycle. Only APP_TORQUE_CONFIRMED lets an enable reach HOLD; HOLD/ACTIVE are never
+ * entered by SUP_EV_ENABLE without it (app_ctl_event refuses).
+ */
+void app_ctl_set_pucks_torque(app_ctl_t *a, app_torque_t st, const char *text);
 
 /** An operator command; refused ones are recorded as an info fault with the reason. Returns 0 if accepted. */
 int app_ctl_command(app_ctl_t *a, app_cmd_t cmd, const char *source);

@@ -1233,8 +1233,8 @@ int main(int argc, char **argv)
             rc = 5;
             status = "startup_failed";
         } else {
-            app_ctl_event(&app, SUP_EV_ENABLE, APP_FAULT_NONE,
-                          "safety module active (pendant activate): holding with gravity compensation");
+            (void)app_ctl_request_enable(&app,
+                                         "safety module active (pendant activate): holding with gravity compensation");
         }
     }
 
@@ -1348,6 +1348,11 @@ int main(int argc, char **argv)
                 char st[APP_REASON_LEN];
                 app_ctl_set_safety(&app, (app_safety_t)wam_bus_safety(&wb, st, sizeof st), st);
             }
+            {   /* enable's torque-mode handshake (wam_bus_pucks_mode below) */
+                char tt[APP_REASON_LEN];
+                app_torque_t ts = (app_torque_t)wam_bus_torque(&wb, tt, sizeof tt);
+                app_ctl_set_pucks_torque(&app, ts, tt);
+            }
             app_cycle_out_t out;
             app_ctl_cycle(&app, q, ls != WAM_LINK_FAULT, &out);
             real_t tau_all[PUCK_MAX_MOTORS];
@@ -1355,10 +1360,12 @@ int main(int argc, char **argv)
             if (has_body) {
                 app_body_cycle(&body, &app, q + model.n_joints, 1.0 / P.rate_hz, tau_all + model.n_joints);
             }
-            if (out.pucks_idle && app.sup.state != SUP_IDLE && app.sup.state != SUP_INIT) {
+            {   /* the pucks' MODE as the controller wants it: IDLE (safe hold) once per change, TORQUE confirmed */
                 static bool held;
-                if (!held) {
-                    (void)wam_bus_safe_hold(&wb);
+                bool idled = false;
+                (void)wam_bus_pucks_mode(&wb, out.pucks_idle ? PUCK_MODE_IDLE : PUCK_MODE_TORQUE,
+                                         app.p.torque_confirm_timeout_s, &idled);
+                if (idled && !held && app.sup.state != SUP_IDLE && app.sup.state != SUP_INIT) {
                     held = true;
                     g_fi.safe_cycle = (int64_t)app.cycle;
                 }

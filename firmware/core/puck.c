@@ -222,10 +222,16 @@ const char *puck_strerror(puck_err_t e)
     return "unknown puck error";
 }
 
+bool puck_role_is_motor(int32_t role)
+{
+    int r = (int)(role & PUCK_ROLE_MASK);
+    return r == PUCK_ROLE_TATER || r == PUCK_ROLE_BHAND || r == PUCK_ROLE_WRAPTOR;
+}
+
 puck_err_t puck_table_for(int32_t role, int32_t vers, puck_table_t *out)
 {
     int r = (int)(role & PUCK_ROLE_MASK);
-    if (r == PUCK_ROLE_TATER || r == PUCK_ROLE_GIMBALS) {
+    if (puck_role_is_motor(role)) {
         if (vers < PUCK_MIN_VERS_MOTOR) {
             return PUCK_E_FIRMWARE;
         }
@@ -389,15 +395,29 @@ puck_err_t puck_encode_position(can_frame_t *f, int node, int32_t counts)
     return PUCK_OK;
 }
 
+puck_err_t puck_encode_position_form(can_frame_t *f, int node, int32_t counts, puck_pos_form_t form)
+{
+    if (form != PUCK_POS_FORM_LIBBARRETT && form != PUCK_POS_FORM_SET) {
+        return PUCK_E_ARG;
+    }
+    puck_err_t e = puck_encode_position(f, node, counts);
+    if (e == PUCK_OK && form == PUCK_POS_FORM_SET) {
+        f->data[0] |= 0x80u;
+    }
+    return e;
+}
+
 puck_err_t puck_decode_position(const can_frame_t *f, int *node, int32_t *counts)
 {
     if (f->id > 0x7FFu || puck_id_to(f->id) != PUCK_GRP_MOTOR_POSITION) {
         return PUCK_E_NOT_MINE;
     }
-    if ((f->dlc != 3 && f->dlc != 6) || (f->data[0] & 0xC0u) != 0) {
+    if (f->dlc != 3 && f->dlc != 6) {
         return PUCK_E_FORMAT;
     }
-    uint32_t u = ((uint32_t)f->data[0] << 16) | ((uint32_t)f->data[1] << 8) | f->data[2];
+    /* libbarrett MotorPuck::twentyTwoBit2: bits 7-6 of byte 0 are not part of the value (0 from
+     * libbarrett-era firmware, bit 7 set in the SET-style form older hosts expect) */
+    uint32_t u = (((uint32_t)f->data[0] & 0x3Fu) << 16) | ((uint32_t)f->data[1] << 8) | f->data[2];
     if (u & 0x200000u) {
         u |= 0xFFC00000u; /* sign-extend the 22-bit value */
     }

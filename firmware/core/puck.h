@@ -177,10 +177,13 @@ typedef enum {
 
 const char *puck_strerror(puck_err_t e);
 
+/** True for the roles libbarrett's Puck::updateRole calls motor pucks: TATER, BHAND, WRAPTOR (ROLE & 0x1F). */
+bool puck_role_is_motor(int32_t role);
+
 /**
- * Table for a puck of the given ROLE and VERS: motor pucks (TATER or GIMBALS)
- * need VERS >= 175, the safety puck VERS >= 61; anything else is
- * PUCK_E_FIRMWARE.
+ * Table for a puck of the given ROLE and VERS: motor pucks (puck_role_is_motor)
+ * need VERS >= 175, the safety puck VERS >= 61; anything else (GIMBALS, FORCE,
+ * older firmware) is PUCK_E_FIRMWARE.
  */
 puck_err_t puck_table_for(int32_t role, int32_t vers, puck_table_t *out);
 
@@ -229,7 +232,26 @@ void puck_encode_get_position(can_frame_t *f);
  * outside [-2^21, 2^21).
  */
 puck_err_t puck_encode_position(can_frame_t *f, int node, int32_t counts);
-/** Decodes a position reply (DLC 3, or 6 with a secondary encoder, ignored). */
+/**
+ * The two forms of a position reply seen in public host code:
+ *   PUCK_POS_FORM_LIBBARRETT  [00MMMMMM] ... as puck_encode_position (libbarrett 1.2.4 never looks at
+ *                             bits 7-6 of byte 0: MotorPuck::twentyTwoBit2 masks it with 0x3F);
+ *   PUCK_POS_FORM_SET         [10MMMMMM] ... a SET-style frame with bit 7 of byte 0 set, the form
+ *                             btclient, the older C libbarrett and sawBarrett expect.
+ */
+typedef enum {
+    PUCK_POS_FORM_LIBBARRETT = 0,
+    PUCK_POS_FORM_SET = 1,
+} puck_pos_form_t;
+
+/** puck_encode_position in either form (PUCK_E_ARG for an unknown form). */
+puck_err_t puck_encode_position_form(can_frame_t *f, int node, int32_t counts, puck_pos_form_t form);
+
+/**
+ * Decodes a position reply (DLC 3, or 6 with a secondary encoder, ignored) as libbarrett does: byte 0
+ * masked with 0x3F, so both forms (and any bits 7-6) decode; 22-bit two's complement. PUCK_E_FORMAT
+ * only for another DLC.
+ */
 puck_err_t puck_decode_position(const can_frame_t *f, int *node, int32_t *counts);
 
 /* ---- packed torques ------------------------------------------------------ */

@@ -137,12 +137,21 @@ static bool note_safety(wam_bus_t *wb, const can_frame_t *f, bool may_ask)
     return false;
 }
 
+static void note_mode(wam_bus_t *wb, int m, int32_t mode);
+
 /* A position reply that arrives outside collect: late (previous cycle) or stray. */
 static void note_frame_outside_cycle(wam_bus_t *wb, const can_frame_t *f, bool in_cycle)
 {
     int node;
     int32_t counts;
     if (note_safety(wb, f, in_cycle)) {
+        return;
+    }
+    int from, code;
+    int32_t v;
+    if (puck_decode_reply(f, &from, &code, &v) == PUCK_OK && code == puck_prop_code(PUCK_TABLE_MOTOR_175, PUCK_P_MODE) &&
+        motor_of(wb, from) >= 0 && wb->torque.state == WAM_TORQUE_PENDING) {
+        note_mode(wb, motor_of(wb, from), v); /* a confirmation that came after its cycle's deadline */
         return;
     }
     if (puck_decode_position(f, &node, &counts) == PUCK_OK) {
@@ -165,6 +174,10 @@ wam_bus_err_t wam_bus_init(wam_bus_t *wb, can_if_t *can, const bus_config_t *cfg
     wb->safety.puck_mode = -1;
     wb->safety.mode = -1;
     wb->safety.pen = -1;
+    wb->torque.want = -1;
+    for (int m = 0; m < PUCK_MAX_MOTORS; m++) {
+        wb->torque.mode[m] = -1;
+    }
     /* libbarrett's host filter: drop frames whose FROM field is the host (0). */
     can_filter_t flt = {.id = 0, .mask = PUCK_FROM_MASK, .invert = true};
     if (can_set_filters(can, &flt, 1) != CAN_OK) {
@@ -446,6 +459,11 @@ wam_bus_err_t wam_bus_startup(wam_bus_t *wb, const real_t *home_jp)
         e = wam_bus_set_property(wb, PUCK_GRP_WAM, PUCK_P_MODE, PUCK_MODE_IDLE);
     }
     if (e == WAM_BUS_OK && wb->safety_zero != 1) {
+        /* libbarrett definePosition: the safety module ignores the next velocity fault first (the
+         * position jumps with the SET P writes) */
+        if (c->safety_node_id != 0) {
+            e = wam_bus_set_property(wb, (uint32_t)c->safety_node_id, PUCK_P_IFAULT, PUCK_IFAULT_DEFAULT);
+        }
         int32_t p[PUCK_MAX_MOTORS];
         puck_j2pp(&wb->tx, home_jp, p);
         for (int i = 0; i < wb->n && e == WAM_BUS_OK; i++) {
@@ -458,6 +476,8 @@ wam_bus_err_t wam_bus_startup(wam_bus_t *wb, const real_t *home_jp)
             wb->p[m] = p[m];
         }
     }
+    /* libbarrett LowLevelWam's constructor, after zeroing: "prevent velocity faults on startup due to WAM
+     * motion while no program was running" */
     if (e == WAM_BUS_OK && c->safety_node_id != 0) {
         e = wam_bus_set_property(wb, (uint32_t)c->safety_node_id, PUCK_P_IFAULT, PUCK_IFAULT_DEFAULT);
     }
@@ -582,6 +602,12 @@ wam_bus_err_t wam_bus_request_positions(wam_bus_t *wb)
             send_marker(wb, i);
         }
     }
+    /* the torque-mode confirmation: one GET MODE to the WAM group, every puck answers */
+    if (e == WAM_BUS_OK && wb->torque.state == WAM_TORQUE_PENDING &&
+        puck_encode_get(&f, PUCK_GRP_WAM, puck_prop_code(PUCK_TABLE_MOTOR_175, PUCK_P_MODE)) == PUCK_OK &&
+        send(wb, &f) == WAM_BUS_OK) {
+        wb->torque.mode_gets++;
+    }
     return e;
 }
 
@@ -642,6 +668,24 @@ static void enter_fault(wam_bus_t *wb, int node)
     (void)wam_bus_safe_hold(wb);
 }
 
+/* A MODE reply of the puck of motor m: counts for the torque-mode confirmation while it is pending. */
+static void note_mode(wam_bus_t *wb, int m, int32_t mode)
+{
+    wam_torque_t *t = &wb->torque;
+    if (t->state != WAM_TORQUE_PENDING) {
+        return;
+    }
+    t->mode[m] = mode;
+    t->confirmed[m] = mode == PUCK_MODE_TORQUE;
+    bool all = true;
+    for (int i = 0; i < wb->n; i++) {
+        all = all && t->confirmed[wb->cfg->puck[i].motor - 1];
+    }
+    if (all) {
+        t->state = WAM_TORQUE_CONFIRMED;
+    }
+}
+
 /*
  * A frame received while a cycle is open: a position reply of this cycle, a marker reply, the
  * safety module's, or something else. A resyncing puck's position reply waits (pend) for this
@@ -680,6 +724,10 @@ static void absorb_reply(wam_bus_t *wb, const can_frame_t *f)
     int32_t v;
     if (puck_decode_reply(f, &node, &code, &v) == PUCK_OK) {
         int m = motor_of(wb, node);
+        bool mode_reply = m >= 0 && code == puck_prop_code(PUCK_TABLE_MOTOR_175, PUCK_P_MODE);
+        if (mode_reply) {
+            note_mode(wb, m, v);
+        }
         if (m >= 0 && wb->resync[m] && code == wb->marker_code) {
             /* this cycle's marker: the puck's replies are in step again */
             wb->marked[m] = true;
@@ -687,6 +735,9 @@ static void absorb_reply(wam_bus_t *wb, const can_frame_t *f)
                 wb->got[m] = true;
                 wb->stats.replies++;
             }
+            return;
+        }
+        if (mode_reply) {
             return;
         }
     }
@@ -822,9 +873,79 @@ wam_bus_err_t wam_bus_send_torques(wam_bus_t *wb, const real_t *jt)
 wam_bus_err_t wam_bus_safe_hold(wam_bus_t *wb)
 {
     int32_t pt[PUCK_MAX_MOTORS] = {0};
+    wb->torque.state = WAM_TORQUE_OFF;
+    wb->torque.want = PUCK_MODE_IDLE;
     wam_bus_err_t e = send_packed(wb, pt);
     wam_bus_err_t e2 = wam_bus_set_property(wb, PUCK_GRP_WAM, PUCK_P_MODE, PUCK_MODE_IDLE);
     return e != WAM_BUS_OK ? e : e2;
+}
+
+wam_bus_err_t wam_bus_pucks_mode(wam_bus_t *wb, int mode, double timeout_s, bool *idled)
+{
+    wam_torque_t *t = &wb->torque;
+    if (idled != NULL) {
+        *idled = false;
+    }
+    if ((mode != PUCK_MODE_IDLE && mode != PUCK_MODE_TORQUE) || wb->state == WAM_BUS_STATE_INIT ||
+        !(timeout_s > 0 && timeout_s < 1e6)) {
+        snprintf(wb->msg, sizeof wb->msg, "call out of order: pucks mode %d (timeout %g s) before start-up or not "
+                 "IDLE/TORQUE", mode, timeout_s);
+        return WAM_BUS_E_STATE;
+    }
+    if (mode == t->want) {
+        return WAM_BUS_OK;
+    }
+    t->want = mode;
+    for (int m = 0; m < PUCK_MAX_MOTORS; m++) {
+        t->confirmed[m] = false;
+        t->mode[m] = -1;
+    }
+    if (mode == PUCK_MODE_IDLE) {
+        t->state = WAM_TORQUE_OFF;
+        if (idled != NULL) {
+            *idled = true;
+        }
+        return wam_bus_safe_hold(wb);
+    }
+    t->state = WAM_TORQUE_PENDING;
+    t->t_request_us = can_now_us(wb->can);
+    t->timeout_us = s_to_us(timeout_s);
+    return wam_bus_set_property(wb, PUCK_GRP_WAM, PUCK_P_MODE, PUCK_MODE_TORQUE);
+}
+
+wam_torque_state_t wam_bus_torque(wam_bus_t *wb, char *text, size_t len)
+{
+    wam_torque_t *t = &wb->torque;
+    char buf[160];
+    if (text == NULL || len == 0) {
+        text = buf;
+        len = sizeof buf;
+    }
+    if (t->state == WAM_TORQUE_PENDING && can_now_us(wb->can) - t->t_request_us > t->timeout_us) {
+        t->state = WAM_TORQUE_TIMEOUT;
+    }
+    int ok = 0, first = -1;
+    for (int i = 0; i < wb->n; i++) {
+        if (t->confirmed[wb->cfg->puck[i].motor - 1]) {
+            ok++;
+        } else if (first < 0) {
+            first = i;
+        }
+    }
+    if (t->state == WAM_TORQUE_TIMEOUT && first >= 0) {
+        int32_t md = t->mode[wb->cfg->puck[first].motor - 1];
+        char rep[48];
+        if (md < 0) {
+            snprintf(rep, sizeof rep, "no reply to GET MODE");
+        } else {
+            snprintf(rep, sizeof rep, "reports MODE %d%s", (int)md, md == PUCK_MODE_IDLE ? " = idle" : "");
+        }
+        snprintf(text, len, "puck %d did not confirm MODE = torque within %.3f s (%s); %d/%d pucks confirmed",
+                 wb->cfg->puck[first].node_id, (double)t->timeout_us * 1e-6, rep, ok, wb->n);
+    } else {
+        snprintf(text, len, "%d/%d pucks confirmed MODE = torque", ok, wb->n);
+    }
+    return t->state;
 }
 
 /* PEN fault fields, bits 0-14 in 3-bit one-hot groups (bit 2 = fault): wam.md §4, [LB] getPendantState. */

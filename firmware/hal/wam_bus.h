@@ -14,8 +14,10 @@
  *      GET STAT must read READY;
  *   5. GET CTS and IPNM of every puck (they replace the configured values);
  *   6. SET MODE = IDLE to group 0x404;
- *   7. if ZERO != 1: SET P = floor(j2pp·home) on every puck, SET ZERO = 1;
- *      then SET IFAULT = 5 on the safety module;
+ *   7. if ZERO != 1 (libbarrett LowLevelWam::definePosition): SET IFAULT = 5 on
+ *      the safety module, SET P = floor(j2pp·home) on every puck, SET ZERO = 1;
+ *      then (zeroed or not) SET IFAULT = 5 again, as LowLevelWam's constructor
+ *      ends; a read-back GET ZERO and GET MODE closes the sequence;
  *   8. (wam_bus_wait_active) poll MODE every 50 ms until ACTIVE.
  * GETs are idempotent and re-sent up to property_retries times; SETs are not
  * acknowledged by the protocol and are sent once.
@@ -45,6 +47,13 @@
  * last cycle (a lost GET P, or the whole link late), one of them in turn
  * stands for all (markers to all would double the cycle's frames past the
  * deadline). No extra frame while every puck answers in time.
+ *
+ * Torque mode (wam_bus_pucks_mode): the controller says each cycle which MODE
+ * it wants the pucks in. IDLE: zero torques and SET MODE = IDLE to 0x404 once
+ * per change. TORQUE: SET MODE = TORQUE to 0x404, then a GET MODE to 0x404
+ * after every GET P until every puck has answered MODE = TORQUE
+ * (WAM_TORQUE_CONFIRMED) or timeout_s has passed (WAM_TORQUE_TIMEOUT, the
+ * text names the first puck not confirmed and the MODE it reported).
  *
  * The safety module's SET MODE broadcasts (0x540, libbarrett discards them)
  * are decoded: an IDLE broadcast while ACTIVE makes wam_bus ask the module
@@ -131,6 +140,25 @@ typedef struct {
     uint32_t seq;      /* +1 at every change of the verdict or its cause (a new report) */
 } wam_safety_t;
 
+/** Where the pucks' torque mode stands (wam_bus_pucks_mode, wam_bus_torque). */
+typedef enum {
+    WAM_TORQUE_OFF = 0,   /* IDLE asked (or nothing yet) */
+    WAM_TORQUE_PENDING,   /* SET MODE = TORQUE sent, not every puck has confirmed it yet */
+    WAM_TORQUE_CONFIRMED, /* every puck answered GET MODE with TORQUE since the request */
+    WAM_TORQUE_TIMEOUT,   /* some puck did not confirm within the timeout (latched until IDLE) */
+} wam_torque_state_t;
+
+/** The torque-mode handshake (see above). */
+typedef struct {
+    wam_torque_state_t state;
+    int want;                          /* the MODE last asked by wam_bus_pucks_mode, -1: none */
+    int64_t t_request_us;              /* when SET MODE = TORQUE was sent */
+    int64_t timeout_us;
+    bool confirmed[PUCK_MAX_MOTORS];   /* by motor */
+    int32_t mode[PUCK_MAX_MOTORS];     /* MODE last read back, by motor (-1: no reply yet) */
+    uint64_t mode_gets;                /* GET MODE frames sent for it */
+} wam_torque_t;
+
 typedef struct {
     can_if_t *can;
     const bus_config_t *cfg;
@@ -147,6 +175,7 @@ typedef struct {
     bool marked[PUCK_MAX_MOTORS];  /* this cycle's marker reply came (by motor) */
     int marker_code;               /* property code of this cycle's marker */
     wam_safety_t safety;
+    wam_torque_t torque;
     int retries_left;
     bool cycle_open;
     int64_t t_request_us;
@@ -184,6 +213,22 @@ wam_link_status_t wam_bus_collect_positions(wam_bus_t *wb, real_t *jp);
 wam_bus_err_t wam_bus_send_torques(wam_bus_t *wb, const real_t *jt);
 /** Zero torques and SET MODE = IDLE to 0x404: the pucks brake. */
 wam_bus_err_t wam_bus_safe_hold(wam_bus_t *wb);
+
+/**
+ * The MODE the controller wants the pucks in, called once per cycle after the controller's step
+ * (PUCK_MODE_IDLE or PUCK_MODE_TORQUE; anything else is WAM_BUS_E_STATE). A change to IDLE sends
+ * zero torques and SET MODE = IDLE to 0x404 (wam_bus_safe_hold) and returns *idled = true (may be
+ * NULL); a change to TORQUE sends SET MODE = TORQUE to 0x404 and starts the confirmation, which
+ * must complete within timeout_s (s, > 0). Repeating the same mode sends nothing.
+ */
+wam_bus_err_t wam_bus_pucks_mode(wam_bus_t *wb, int mode, double timeout_s, bool *idled);
+
+/**
+ * The torque-mode handshake's state; text (len bytes, may be NULL) gets "7/7 pucks confirmed MODE =
+ * torque" or, for a timeout, "puck 3 did not confirm MODE = torque within 0.10 s (reports MODE 0 =
+ * idle)" / "(no reply to GET MODE)". Timeouts are judged here against the bus clock.
+ */
+wam_torque_state_t wam_bus_torque(wam_bus_t *wb, char *text, size_t len);
 
 /**
  * The safety module's verdict (wb->safety; wb->safety.seq tells a new one) and, into text (len

@@ -62,7 +62,8 @@ static void run(bool optimise, app_reach_result_t *res, double *h0)
     app_body_home_mount(&b, mount);
     *h0 = r_to_double(mount[WB_Z]);
     assert_int_equal(app_ctl_event(&a, SUP_EV_STARTUP_OK, APP_FAULT_NONE, "test"), 0);
-    assert_int_equal(app_ctl_event(&a, SUP_EV_ENABLE, APP_FAULT_NONE, "test"), 0);
+    assert_int_equal(app_ctl_request_enable(&a, "test"), 0);
+    app_ctl_set_pucks_torque(&a, APP_TORQUE_CONFIRMED, "test: pucks in torque mode");
     for (int c = 0; c < 200 * 40 && !app_body_done(&b); c++) {
         app_cycle_out_t out;
         app_ctl_cycle(&a, q, true, &out);

@@ -54,6 +54,8 @@ static void bring_to_hold(void)
 {
     assert_int_equal(app_ctl_event(&fx.a, SUP_EV_STARTUP_OK, APP_FAULT_NONE, "test start-up"), 0);
     assert_int_equal(app_ctl_command(&fx.a, APP_CMD_ENABLE, "test"), 0);
+    app_ctl_set_pucks_torque(&fx.a, APP_TORQUE_CONFIRMED, "test: pucks in torque mode");
+    step(1);
     assert_int_equal(fx.a.sup.state, SUP_HOLD);
     step(5);
 }

@@ -56,14 +56,59 @@ static void test_manual_position_vectors(void **state)
     assert_int_equal(c, -0x200000);
     assert_int_equal(puck_encode_position(&f, 1, PUCK_POS_MAX + 1), PUCK_E_RANGE);
     assert_int_equal(puck_encode_position(&f, 0, 0), PUCK_E_ARG);
-    /* broken replies */
+    /* broken replies: only the length breaks the protocol (libbarrett CombinedPositionParser) */
     can_frame_t bad = {.id = 0x4A3, .dlc = 4, .data = {0}};
     assert_int_equal(puck_decode_position(&bad, &node, &c), PUCK_E_FORMAT);
     bad.dlc = 3;
-    bad.data[0] = 0x40;
-    assert_int_equal(puck_decode_position(&bad, &node, &c), PUCK_E_FORMAT);
     bad.id = 0x4A6;
     assert_int_equal(puck_decode_position(&bad, &node, &c), PUCK_E_NOT_MINE);
+}
+
+/* Both reply forms decode to the same counts: libbarrett's [00MMMMMM] and the SET-style [10MMMMMM]
+ * (btclient, the older C libbarrett, sawBarrett); bits 7-6 are masked as libbarrett's twentyTwoBit2 does. */
+static void test_position_reply_forms(void **state)
+{
+    (void)state;
+    static const int32_t counts[6] = {0, 2, -2, PUCK_POS_MAX, PUCK_POS_MIN, -123456};
+    for (int k = 0; k < 6; k++) {
+        can_frame_t lb, st;
+        assert_int_equal(puck_encode_position_form(&lb, 5, counts[k], PUCK_POS_FORM_LIBBARRETT), PUCK_OK);
+        assert_int_equal(puck_encode_position_form(&st, 5, counts[k], PUCK_POS_FORM_SET), PUCK_OK);
+        assert_int_equal(lb.data[0] & 0xC0, 0x00);
+        assert_int_equal(st.data[0] & 0xC0, 0x80);
+        assert_int_equal(st.data[0] & 0x3F, lb.data[0]);
+        assert_memory_equal(&st.data[1], &lb.data[1], 2);
+        int node;
+        int32_t c;
+        assert_int_equal(puck_decode_position(&lb, &node, &c), PUCK_OK);
+        assert_int_equal(node, 5);
+        assert_int_equal(c, counts[k]);
+        assert_int_equal(puck_decode_position(&st, &node, &c), PUCK_OK);
+        assert_int_equal(node, 5);
+        assert_int_equal(c, counts[k]);
+    }
+    /* the vectors: puck 7 at -2 in the SET-style form is BF FF FE; puck 5 at 2 is 80 00 02 */
+    can_frame_t f;
+    static const uint8_t p7[3] = {0xBF, 0xFF, 0xFE};
+    static const uint8_t p5[3] = {0x80, 0x00, 0x02};
+    assert_int_equal(puck_encode_position_form(&f, 7, -2, PUCK_POS_FORM_SET), PUCK_OK);
+    assert_bytes(&f, 0x4E3, p7, 3);
+    assert_int_equal(puck_encode_position_form(&f, 5, 2, PUCK_POS_FORM_SET), PUCK_OK);
+    assert_bytes(&f, 0x4A3, p5, 3);
+    /* any bits 7-6 (0x40, 0xC0 too): masked, the 22-bit value decides */
+    static const uint8_t tops[4] = {0x00, 0x40, 0x80, 0xC0};
+    for (int k = 0; k < 4; k++) {
+        can_frame_t g = {.id = 0x4A3, .dlc = 3, .data = {(uint8_t)(tops[k] | 0x20), 0x00, 0x01}};
+        int node;
+        int32_t c;
+        assert_int_equal(puck_decode_position(&g, &node, &c), PUCK_OK);
+        assert_int_equal(c, -0x200000 + 1);
+        g.dlc = 6; /* with a secondary encoder: its three bytes are ignored */
+        assert_int_equal(puck_decode_position(&g, &node, &c), PUCK_OK);
+        assert_int_equal(c, -0x200000 + 1);
+    }
+    assert_int_equal(puck_encode_position_form(&f, 5, 0, (puck_pos_form_t)2), PUCK_E_ARG);
+    assert_int_equal(puck_encode_position_form(&f, 5, PUCK_POS_MAX + 1, PUCK_POS_FORM_SET), PUCK_E_RANGE);
 }
 
 static void test_set_tl1_vector(void **state)
@@ -388,7 +433,19 @@ static void test_property_tables(void **state)
     assert_int_equal(puck_table_for(2, 61, &t), PUCK_OK);
     assert_int_equal(t, PUCK_TABLE_SAFETY_61);
     assert_int_equal(puck_table_for(2, 60, &t), PUCK_E_FIRMWARE);
-    assert_int_equal(puck_table_for(5, 300, &t), PUCK_E_FIRMWARE); /* BarrettHand: not supported */
+    /* motor roles as libbarrett's Puck::updateRole: TATER, BHAND, WRAPTOR (option bits above 0x1F ignored) */
+    assert_int_equal(puck_table_for(PUCK_ROLE_BHAND, 175, &t), PUCK_OK);
+    assert_int_equal(t, PUCK_TABLE_MOTOR_175);
+    assert_int_equal(puck_table_for(PUCK_ROLE_WRAPTOR | PUCK_ROLE_MAG_ENC_ON_SERIAL, 200, &t), PUCK_OK);
+    assert_int_equal(t, PUCK_TABLE_MOTOR_175);
+    assert_int_equal(puck_table_for(PUCK_ROLE_BHAND, 174, &t), PUCK_E_FIRMWARE);
+    assert_true(puck_role_is_motor(PUCK_ROLE_TATER) && puck_role_is_motor(PUCK_ROLE_BHAND) &&
+                puck_role_is_motor(PUCK_ROLE_WRAPTOR));
+    /* not motor pucks for libbarrett: GIMBALS, TRIGGER, FORCE (PT_Unknown / PT_ForceTorque) */
+    assert_false(puck_role_is_motor(PUCK_ROLE_GIMBALS) || puck_role_is_motor(PUCK_ROLE_TRIGGER) ||
+                 puck_role_is_motor(PUCK_ROLE_FORCE) || puck_role_is_motor(PUCK_ROLE_SAFETY));
+    assert_int_equal(puck_table_for(PUCK_ROLE_GIMBALS, 300, &t), PUCK_E_FIRMWARE);
+    assert_int_equal(puck_table_for(PUCK_ROLE_FORCE, 300, &t), PUCK_E_FIRMWARE);
     assert_string_not_equal(puck_strerror(PUCK_E_FIRMWARE), puck_strerror(PUCK_OK));
 }
 
@@ -591,6 +648,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_bus_ids),
         cmocka_unit_test(test_manual_position_vectors),
+        cmocka_unit_test(test_position_reply_forms),
         cmocka_unit_test(test_set_tl1_vector),
         cmocka_unit_test(test_reply_sign_extension),
         cmocka_unit_test(test_packed_torques),

@@ -121,9 +121,17 @@ static void test_torques_modes_and_brake(void **state)
     for (int j = 0; j < 7; j++) {
         assert_near(jt[j], 0, 1e-12);
     }
-    /* TORQUE via the group SET MODE */
+    /* TORQUE via the group SET MODE: refused while the safety module is not ACTIVE (no motor power) */
     puck_encode_set(&f, 0, PUCK_GRP_WAM, C_MODE, PUCK_MODE_TORQUE);
     feed(r, &f, 0, &s);
+    for (int i = 0; i < 7; i++) {
+        assert_int_equal(r->pk.p[i].props[C_MODE], PUCK_MODE_IDLE);
+    }
+    r->pk.sm.mode = SAFETY_MODE_ACTIVE;
+    feed(r, &f, 0, &s);
+    for (int i = 0; i < 7; i++) {
+        assert_int_equal(r->pk.p[i].props[C_MODE], PUCK_MODE_TORQUE);
+    }
     puck_encode_torques(&f, PUCK_GRP_LOWER_WAM, lower);
     feed(r, &f, 0, &s);
     puck_encode_torques(&f, PUCK_GRP_UPPER_WAM, upper);

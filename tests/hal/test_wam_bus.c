@@ -132,9 +132,187 @@ static void test_wrong_firmware(void **state)
     assert_msg_has(&r->wb, "safety module");
     rig_free(r);
     r = rig_new("wam7", 4);
-    r->pk.p[6].props[1] = 5; /* puck 7 claims to be a BarrettHand puck */
+    r->pk.p[6].props[1] = PUCK_ROLE_FORCE; /* puck 7 claims to be the F/T sensor: not a motor puck */
     assert_int_equal(wam_bus_startup(&r->wb, r->home), WAM_BUS_E_FIRMWARE);
     assert_msg_has(&r->wb, "puck 7");
+    rig_free(r);
+    r = rig_new("wam7", 4);
+    r->pk.p[6].props[1] = PUCK_ROLE_GIMBALS; /* libbarrett: PT_Unknown */
+    assert_int_equal(wam_bus_startup(&r->wb, r->home), WAM_BUS_E_FIRMWARE);
+    rig_free(r);
+    /* BHAND and WRAPTOR roles are motor pucks for libbarrett (Puck::updateRole): accepted */
+    r = rig_new("wam7", 4);
+    r->pk.p[6].props[1] = PUCK_ROLE_BHAND;
+    r->pk.p[5].props[1] = PUCK_ROLE_WRAPTOR | PUCK_ROLE_MAG_ENC_ON_SERIAL;
+    assert_int_equal(wam_bus_startup(&r->wb, r->home), WAM_BUS_OK);
+    rig_free(r);
+}
+
+/* Index of the first logged frame from k on that is a host SET of prop (motor or safety table) to `to`, or -1. */
+static int find_set(const rig_t *r, int k, uint32_t to, puck_prop_t prop, int32_t *value)
+{
+    for (; k < r->pk.rx_log_n; k++) {
+        puck_request_t q;
+        if (puck_decode_request(&r->pk.rx_log[k], &q) != PUCK_OK || !q.is_set || q.from != PUCK_HOST_ID || q.to != to) {
+            continue;
+        }
+        puck_table_t t = (to == 10) ? PUCK_TABLE_SAFETY_61 : PUCK_TABLE_MOTOR_175;
+        if (q.code == puck_prop_code(t, prop)) {
+            if (value != NULL) {
+                *value = q.value;
+            }
+            return k;
+        }
+    }
+    return -1;
+}
+
+/* The zeroing order as libbarrett's LowLevelWam (definePosition inside the constructor), seen from the
+ * emulated pucks' side of the bus: SET MODE = IDLE to 0x404, SET IFAULT = 5, SET P on pucks 1..7,
+ * SET ZERO = 1, SET IFAULT = 5 again; nothing of these out of order. */
+static void test_startup_order_on_the_bus(void **state)
+{
+    (void)state;
+    static can_frame_t log[4096];
+    rig_t *r = rig_new("wam7", 8);
+    r->pk.rx_log = log;
+    r->pk.rx_log_cap = (int)(sizeof log / sizeof log[0]);
+    assert_int_equal(wam_bus_startup(&r->wb, r->home), WAM_BUS_OK);
+    assert_true(r->pk.rx_log_n > 100 && r->pk.rx_log_n < r->pk.rx_log_cap);
+    int32_t v = -1;
+    int k_mode = find_set(r, 0, PUCK_GRP_WAM, PUCK_P_MODE, &v);
+    assert_true(k_mode >= 0);
+    assert_int_equal(v, PUCK_MODE_IDLE);
+    int k_if1 = find_set(r, k_mode, 10, PUCK_P_IFAULT, &v);
+    assert_true(k_if1 > k_mode);
+    assert_int_equal(v, PUCK_IFAULT_DEFAULT);
+    int32_t p[7];
+    puck_j2pp(&r->wb.tx, r->home, p);
+    int k_prev = k_if1;
+    for (int id = 1; id <= 7; id++) {
+        int k = find_set(r, 0, (uint32_t)id, PUCK_P_P, &v);
+        assert_true(k > k_prev); /* after the first IFAULT, pucks in order */
+        assert_int_equal(v, p[id - 1]);
+        assert_int_equal(find_set(r, k + 1, (uint32_t)id, PUCK_P_P, NULL), -1); /* once */
+        k_prev = k;
+    }
+    int k_zero = find_set(r, 0, 10, PUCK_P_ZERO, &v);
+    assert_true(k_zero > k_prev);
+    assert_int_equal(v, 1);
+    int k_if2 = find_set(r, k_if1 + 1, 10, PUCK_P_IFAULT, &v);
+    assert_true(k_if2 > k_zero);
+    assert_int_equal(v, PUCK_IFAULT_DEFAULT);
+    assert_int_equal(find_set(r, k_if2 + 1, 10, PUCK_P_IFAULT, NULL), -1);
+    assert_int_equal(find_set(r, k_zero + 1, 10, PUCK_P_ZERO, NULL), -1);
+    rig_free(r);
+    /* already zeroed (ZERO = 1 kept by the safety module): no IFAULT/P/ZERO before, one IFAULT after */
+    r = rig_new("wam7", 8);
+    r->pk.sm.ram[42] = 1;
+    r->pk.rx_log = log;
+    r->pk.rx_log_cap = (int)(sizeof log / sizeof log[0]);
+    assert_int_equal(wam_bus_startup(&r->wb, r->home), WAM_BUS_OK);
+    assert_int_equal(find_set(r, 0, 1, PUCK_P_P, NULL), -1);
+    assert_int_equal(find_set(r, 0, 10, PUCK_P_ZERO, NULL), -1);
+    k_if1 = find_set(r, 0, 10, PUCK_P_IFAULT, NULL);
+    assert_true(k_if1 > find_set(r, 0, PUCK_GRP_WAM, PUCK_P_MODE, NULL));
+    assert_int_equal(find_set(r, k_if1 + 1, 10, PUCK_P_IFAULT, NULL), -1);
+    rig_free(r);
+}
+
+/* Position replies in the SET-style form (bit 7 of byte 0 set) run the link as libbarrett's form does. */
+static void test_set_form_position_replies(void **state)
+{
+    (void)state;
+    for (int form = 0; form < 2; form++) {
+        rig_t *r = rig_new("wam7", 9);
+        r->pk.pos_form = (puck_pos_form_t)form;
+        rig_bring_up(r);
+        real_t jt[7] = {R(0)}, jp[7];
+        r->q[1] = r->q[1] - 0.25; /* the arm moves away from home: counts with bits above 16 */
+        r->q[3] = r->q[3] + 1.0;
+        for (int k = 0; k < 20; k++) {
+            assert_int_equal(rig_cycle(r, jt, jp), WAM_LINK_OK);
+        }
+        for (int j = 0; j < 7; j++) {
+            assert_float_equal(r_to_double(jp[j]), r->q[j], 2e-3); /* 4096 counts/rev: within a count or two */
+        }
+        assert_int_equal(r->wb.stats.bad_frames, 0);
+        assert_int_equal(r->wb.stats.lost_replies, 0);
+        assert_int_equal(r->wb.stats.replies, 20 * 7);
+        rig_free(r);
+    }
+}
+
+/* wam_bus_pucks_mode: TORQUE is confirmed by every puck's MODE reply; IDLE brakes; a puck that cannot
+ * switch (safety module not ACTIVE: no motor power) times out naming the puck and its MODE. */
+static void test_torque_mode_handshake(void **state)
+{
+    (void)state;
+    rig_t *r = rig_new("wam7", 10);
+    rig_bring_up(r);
+    real_t jt[7] = {R(0)}, jp[7];
+    char text[160];
+    assert_int_equal(wam_bus_torque(&r->wb, text, sizeof text), WAM_TORQUE_OFF);
+    /* the controller idles the arm */
+    bool idled = false;
+    assert_int_equal(wam_bus_pucks_mode(&r->wb, PUCK_MODE_IDLE, 0.05, &idled), WAM_BUS_OK);
+    assert_true(idled);
+    assert_int_equal(rig_cycle(r, jt, jp), WAM_LINK_OK);
+    for (int i = 0; i < 7; i++) {
+        assert_int_equal(r->pk.p[i].props[C_MODE], PUCK_MODE_IDLE);
+    }
+    assert_int_equal(wam_bus_pucks_mode(&r->wb, PUCK_MODE_IDLE, 0.05, &idled), WAM_BUS_OK);
+    assert_false(idled); /* once per change */
+    /* enable: SET MODE = TORQUE, then GET MODE after GET P until all seven confirm */
+    assert_int_equal(wam_bus_pucks_mode(&r->wb, PUCK_MODE_TORQUE, 0.05, &idled), WAM_BUS_OK);
+    assert_int_equal(wam_bus_torque(&r->wb, text, sizeof text), WAM_TORQUE_PENDING);
+    int k = 0;
+    for (; k < 10 && wam_bus_torque(&r->wb, text, sizeof text) != WAM_TORQUE_CONFIRMED; k++) {
+        assert_int_equal(rig_cycle(r, jt, jp), WAM_LINK_OK);
+    }
+    assert_true(k >= 1 && k <= 2);
+    assert_string_equal(text, "7/7 pucks confirmed MODE = torque");
+    assert_true(r->wb.torque.mode_gets >= 1 && r->wb.torque.mode_gets <= 2);
+    uint64_t gets = r->wb.torque.mode_gets;
+    assert_int_equal(rig_cycle(r, jt, jp), WAM_LINK_OK);
+    assert_int_equal(r->wb.torque.mode_gets, gets); /* no more GET MODE once confirmed */
+    for (int i = 0; i < 7; i++) {
+        assert_int_equal(r->pk.p[i].props[C_MODE], PUCK_MODE_TORQUE);
+    }
+    /* idle again, then the safety module is idled (Shift-idle): the pucks cannot take TORQUE */
+    assert_int_equal(wam_bus_pucks_mode(&r->wb, PUCK_MODE_IDLE, 0.05, &idled), WAM_BUS_OK);
+    safety_module_idle(&r->pk.sm, r->bus.now_us);
+    assert_int_equal(rig_cycle(r, jt, jp), WAM_LINK_OK);
+    assert_int_equal(wam_bus_pucks_mode(&r->wb, PUCK_MODE_TORQUE, 0.05, &idled), WAM_BUS_OK);
+    for (k = 0; k < 100 && wam_bus_torque(&r->wb, text, sizeof text) == WAM_TORQUE_PENDING; k++) {
+        assert_int_equal(rig_cycle(r, jt, jp), WAM_LINK_OK);
+    }
+    assert_int_equal(wam_bus_torque(&r->wb, text, sizeof text), WAM_TORQUE_TIMEOUT);
+    assert_true(k >= 24 && k <= 27); /* 0.05 s at 2 ms */
+    if (strstr(text, "puck 1 did not confirm MODE = torque within 0.050 s (reports MODE 0 = idle); 0/7") == NULL) {
+        fail_msg("timeout text: %s", text);
+    }
+    for (int i = 0; i < 7; i++) {
+        assert_int_equal(r->pk.p[i].props[C_MODE], PUCK_MODE_IDLE);
+    }
+    /* a puck that does not answer its MODE: named, "no reply" */
+    assert_int_equal(wam_bus_pucks_mode(&r->wb, PUCK_MODE_IDLE, 0.05, &idled), WAM_BUS_OK);
+    assert_true(safety_module_activate(&r->pk.sm, r->bus.now_us));
+    assert_int_equal(rig_cycle(r, jt, jp), WAM_LINK_OK);
+    r->pk.p[4].silent = true; /* puck 5; the link faults after miss_cycles_fault (5) cycles, so a short timeout */
+    assert_int_equal(wam_bus_pucks_mode(&r->wb, PUCK_MODE_TORQUE, 0.005, &idled), WAM_BUS_OK);
+    (void)rig_cycle(r, jt, jp);
+    assert_int_equal(wam_bus_torque(&r->wb, text, sizeof text), WAM_TORQUE_PENDING);
+    for (k = 0; k < 2; k++) {
+        (void)rig_cycle(r, jt, jp);
+    }
+    assert_int_equal(wam_bus_torque(&r->wb, text, sizeof text), WAM_TORQUE_TIMEOUT);
+    if (strstr(text, "puck 5 did not confirm MODE = torque within 0.005 s (no reply to GET MODE); 6/7") == NULL) {
+        fail_msg("timeout text: %s", text);
+    }
+    /* bad calls */
+    assert_int_equal(wam_bus_pucks_mode(&r->wb, PUCK_MODE_PID, 0.05, NULL), WAM_BUS_E_STATE);
+    assert_int_equal(wam_bus_pucks_mode(&r->wb, PUCK_MODE_TORQUE, 0.0, NULL), WAM_BUS_E_STATE);
     rig_free(r);
 }
 
@@ -465,6 +643,9 @@ int main(void)
         cmocka_unit_test(test_startup_wam4),
         cmocka_unit_test(test_missing_puck),
         cmocka_unit_test(test_wrong_firmware),
+        cmocka_unit_test(test_startup_order_on_the_bus),
+        cmocka_unit_test(test_set_form_position_replies),
+        cmocka_unit_test(test_torque_mode_handshake),
         cmocka_unit_test(test_startup_timeouts),
         cmocka_unit_test(test_lost_frames_1_and_10_percent),
         cmocka_unit_test(test_all_frames_lost),
