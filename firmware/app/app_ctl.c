@@ -59,11 +59,14 @@ void app_params_default(app_params_t *p, const chain_model_t *m)
     p->limit_fault_margin_rad = 0.01;
     p->start_tolerance_m = 0.01;
     p->workspace_z_min_m = -10.0;
-    /* [PRJ] enable's ease-in: 0.05 s = 25 cycles at 500 Hz; the arm sags under gravity for that long
-     * (measured in docs/can.md "Torque mode") */
-    p->torque_ramp_s = 0.05;
-    /* [PRJ] a puck answers a GET in about 1 ms (one reply frame, 77 µs on the wire, wam.md §3); 50 ms is 25
-     * cycles at 500 Hz, short because pucks that did switch hold zero torque meanwhile */
+    /* [PRJ] enable's ease-in: every joint's torque limit ramps from 0 to tau_max in 0.02 s (10 cycles at
+     * 500 Hz). A trade: the light elbow falls while its limit is below its gravity torque; measured on the
+     * wam4 hold (lcm-commands check), peak joint speed 2.7 % of the limit at 0.02 s, 4.0 % at 0.05 s
+     * (docs/can.md "Torque mode") */
+    p->torque_ramp_s = 0.02;
+    /* [PRJ] the emulated pucks confirm by the next cycle (tests/hal test_torque_mode_handshake); 50 ms = 25
+     * cycles at 500 Hz leaves a real bus room, and is short because pucks that did switch hold zero torque
+     * (the arm unbraked) meanwhile */
     p->torque_confirm_timeout_s = 0.05;
     p->gains.n = m->n_joints;
     for (int i = 0; i < m->n_joints; i++) {
@@ -1018,6 +1021,12 @@ void app_ctl_cycle(app_ctl_t *a, const real_t *q_meas, bool link_ok, app_cycle_o
             }
         }
     } else if (so.torque_enabled) {
+        if (a->ramp_t_s < a->p.torque_ramp_s && a->sup.state == SUP_HOLD) {
+            /* still easing in: the hold point follows the arm (damping and gravity compensation only), so no
+             * spring force builds up from the sag while the torque limit is low */
+            memcpy(a->q_hold, a->q, sizeof a->q_hold);
+            servo_reset(&a->servo);
+        }
         memcpy(a->q_sp, a->q_hold, sizeof a->q_sp);
         memset(a->qd_sp, 0, sizeof a->qd_sp);
     }
@@ -1030,14 +1039,17 @@ void app_ctl_cycle(app_ctl_t *a, const real_t *q_meas, bool link_ok, app_cycle_o
         if (sat > 0) {
             a->met.saturated_cycles++;
         }
-        /* enable's ease-in: |τ| grows linearly from zero over torque_ramp_s, never the full torque at once */
+        /* enable's ease-in: the torque limit of every joint grows linearly from zero to tau_max over
+         * torque_ramp_s, so no torque (a saturated one least) is applied at once, and the gravity
+         * compensation is in as soon as the limit passes it */
+        a->ramp_t_s += a->dt_s;
         if (a->ramp_t_s < a->p.torque_ramp_s) {
             real_t k = r_from_double(a->ramp_t_s / a->p.torque_ramp_s);
             for (int i = 0; i < n; i++) {
-                a->tau[i] = r_mul(a->tau[i], k);
+                real_t lim = r_mul(a->p.gains.tau_max_nm[i], k);
+                a->tau[i] = r_gt(a->tau[i], lim) ? lim : (r_lt(a->tau[i], r_neg(lim)) ? r_neg(lim) : a->tau[i]);
             }
         }
-        a->ramp_t_s += a->dt_s;
     } else {
         memset(a->tau, 0, sizeof a->tau);
         memcpy(a->q_sp, a->q, sizeof a->q_sp);

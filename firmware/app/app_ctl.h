@@ -66,8 +66,8 @@ typedef struct {
     double limit_fault_margin_rad; /* q outside [q_min − this, q_max + this] → fault */
     double start_tolerance_m;     /* a line's start must be this close to the current set-point */
     double workspace_z_min_m;     /* targets below this (base frame) are refused (the floor / table) */
-    double torque_ramp_s;         /* enable: the torques ease in from zero over this time (s, > 0) */
-    double torque_confirm_timeout_s; /* enable: every puck must confirm MODE = torque within this (s) */
+    double torque_ramp_s;         /* enable: each joint's torque limit ramps from 0 to tau_max over this (s, (0, 5]) */
+    double torque_confirm_timeout_s; /* enable: every puck must confirm MODE = torque within this (s, (0, 5]) */
     servo_gains_t gains;
     redundancy_params_t rp;       /* the controller config (redundancy resolution) */
 } app_params_t;
@@ -255,8 +255,10 @@ int app_ctl_event(app_ctl_t *a, sup_event_t ev, app_fault_t fault, const char *r
  * Asks for torque (the operator's enable, or start-up once the safety module is active): in IDLE
  * the arm stays IDLE with zero torque and the cycle output asks the pucks for MODE = torque
  * (pucks_idle false); HOLD is entered (with reason) only once app_ctl_set_pucks_torque reports
- * every puck confirmed; a timeout faults (code torque_mode). After HOLD the torques ease in
- * linearly from zero over torque_ramp_s. Refused (returns -1) where the supervisor refuses enable.
+ * every puck confirmed; a timeout faults (code torque_mode). After HOLD the torques ease in from
+ * zero: |τ_i| ≤ tau_max_i·t/torque_ramp_s for t = k·dt on the k-th torque cycle, and while that lasts
+ * the hold point follows the measured joints (no spring force from the sag). Refused (returns -1)
+ * where the supervisor refuses enable.
  */
 int app_ctl_request_enable(app_ctl_t *a, const char *reason);
 

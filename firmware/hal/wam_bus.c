@@ -874,7 +874,7 @@ wam_bus_err_t wam_bus_safe_hold(wam_bus_t *wb)
 {
     int32_t pt[PUCK_MAX_MOTORS] = {0};
     wb->torque.state = WAM_TORQUE_OFF;
-    wb->torque.want = PUCK_MODE_IDLE;
+    wb->torque.want = -1; /* the next wam_bus_pucks_mode sends its mode again (the link's own FAULT hold) */
     wam_bus_err_t e = send_packed(wb, pt);
     wam_bus_err_t e2 = wam_bus_set_property(wb, PUCK_GRP_WAM, PUCK_P_MODE, PUCK_MODE_IDLE);
     return e != WAM_BUS_OK ? e : e2;
@@ -905,12 +905,22 @@ wam_bus_err_t wam_bus_pucks_mode(wam_bus_t *wb, int mode, double timeout_s, bool
         if (idled != NULL) {
             *idled = true;
         }
-        return wam_bus_safe_hold(wb);
+        wam_bus_err_t e = wam_bus_safe_hold(wb);
+        t->want = PUCK_MODE_IDLE; /* (the hold forgets it) */
+        return e;
     }
     t->state = WAM_TORQUE_PENDING;
     t->t_request_us = can_now_us(wb->can);
     t->timeout_us = s_to_us(timeout_s);
-    return wam_bus_set_property(wb, PUCK_GRP_WAM, PUCK_P_MODE, PUCK_MODE_TORQUE);
+    wam_bus_err_t e = wam_bus_set_property(wb, PUCK_GRP_WAM, PUCK_P_MODE, PUCK_MODE_TORQUE);
+    /* the first GET MODE at once: the pucks answer in order, after the SET, before the next cycle */
+    can_frame_t f;
+    if (e == WAM_BUS_OK &&
+        puck_encode_get(&f, PUCK_GRP_WAM, puck_prop_code(PUCK_TABLE_MOTOR_175, PUCK_P_MODE)) == PUCK_OK) {
+        e = send(wb, &f);
+        t->mode_gets += e == WAM_BUS_OK ? 1u : 0u;
+    }
+    return e;
 }
 
 wam_torque_state_t wam_bus_torque(wam_bus_t *wb, char *text, size_t len)

@@ -211,7 +211,7 @@ bool wam_bus_poll_positions(wam_bus_t *wb);
 wam_link_status_t wam_bus_collect_positions(wam_bus_t *wb, real_t *jp);
 /** Sends jt (N·m, by joint) as packed puck torques (zeros once FAULT). */
 wam_bus_err_t wam_bus_send_torques(wam_bus_t *wb, const real_t *jt);
-/** Zero torques and SET MODE = IDLE to 0x404: the pucks brake. */
+/** Zero torques and SET MODE = IDLE to 0x404: the pucks brake. The torque handshake is OFF after it. */
 wam_bus_err_t wam_bus_safe_hold(wam_bus_t *wb);
 
 /**

@@ -109,27 +109,34 @@ static void test_enable_after_idle_waits_for_every_puck(void **state)
         fail_msg("reason: %s", t->reason);
     }
     double ramp = TEST_RAMP_S(&fx.a);
-    assert_near(ramp, 0.05, 1e-12);
-    int n_ramp = (int)lround(ramp * 500.0); /* 500 Hz: 25 cycles */
-    double tau0[CHAIN_MAX_JOINTS];
-    double first = max_abs_tau();
-    assert_true(first == 0.0); /* the first torque cycle sends zero */
+    assert_near(ramp, 0.02, 1e-12);
+    int n_ramp = (int)lround(ramp * 500.0); /* 500 Hz: 10 cycles */
+    /* the torque limit of joint i on the k-th torque cycle (k = 1 the first): tau_max_i·k/n_ramp, so
+     * the first cycle sends at most tau_max/10 and the full torque comes only at the ramp's end */
     static double hist[64][CHAIN_MAX_JOINTS];
-    for (int k = 1; k < 60; k++) {
+    for (int i = 0; i < fx.m.n_joints; i++) {
+        hist[1][i] = r_to_double(fx.out.tau_nm[i]);
+    }
+    for (int k = 2; k < 60; k++) {
         cycle(APP_TORQUE_CONFIRMED, "4/4 pucks confirmed MODE = torque");
         for (int i = 0; i < fx.m.n_joints; i++) {
             hist[k][i] = r_to_double(fx.out.tau_nm[i]);
         }
     }
-    for (int i = 0; i < fx.m.n_joints; i++) {
-        tau0[i] = hist[59][i]; /* the full torque (zero error: gravity compensation) */
-    }
+    int limited = 0;
     for (int k = 1; k < 60; k++) {
         double f = k < n_ramp ? (double)k / n_ramp : 1.0;
         for (int i = 0; i < fx.m.n_joints; i++) {
-            assert_near(hist[k][i], f * tau0[i], 1e-6 * (1.0 + fabs(tau0[i])));
+            double full = hist[59][i]; /* the full torque (zero error: gravity compensation) */
+            double lim = f * r_to_double(fx.m.joint[i].tau_max_nm);
+            double want = full > lim ? lim : (full < -lim ? -lim : full);
+            assert_near(hist[k][i], want, 1e-6 * (1.0 + fabs(full)));
+            limited += fabs(want) < fabs(full) - 1e-9;
         }
     }
+    assert_true(limited >= 3); /* the ramp did hold back the largest gravity torque (joint 2, 10.3 N·m) */
+    assert_true(fabs(hist[1][1]) <= r_to_double(fx.m.joint[1].tau_max_nm) / n_ramp + 1e-9);
+    assert_true(fabs(hist[59][1]) > 5.0);
 }
 
 /* E-stop, reset, enable while a puck never confirms: a fault with the bus's text, no torque ever. */

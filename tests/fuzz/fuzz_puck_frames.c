@@ -159,8 +159,13 @@ static void check_decoders(const can_frame_t *f)
         CHECK(f->id <= 0x7FF && node >= 0 && node <= PUCK_MAX_NODE);
         CHECK(counts >= PUCK_POS_MIN && counts <= PUCK_POS_MAX);
         if (node >= 1 && f->dlc == 3) {
-            CHECK(puck_encode_position(&e, node, counts) == PUCK_OK);
-            CHECK(e.id == f->id && e.dlc == 3 && memcmp(e.data, f->data, 3) == 0);
+            /* byte 0's bits 7-6 are not part of the value (masked as libbarrett does): the SET-style form
+             * (bit 7) re-encodes to the same bytes, any other top bits to the same value */
+            puck_pos_form_t form = (f->data[0] & 0x80u) ? PUCK_POS_FORM_SET : PUCK_POS_FORM_LIBBARRETT;
+            CHECK(puck_encode_position_form(&e, node, counts, form) == PUCK_OK);
+            CHECK(e.id == f->id && e.dlc == 3 && (e.data[0] & 0x3Fu) == (f->data[0] & 0x3Fu) &&
+                  memcmp(e.data + 1, f->data + 1, 2) == 0);
+            CHECK((e.data[0] & 0xC0u) == (f->data[0] & 0x80u));
         }
     }
     if (puck_decode_reply(f, &from, &code, &value) == PUCK_OK) {

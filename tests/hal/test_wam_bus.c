@@ -263,16 +263,19 @@ static void test_torque_mode_handshake(void **state)
     }
     assert_int_equal(wam_bus_pucks_mode(&r->wb, PUCK_MODE_IDLE, 0.05, &idled), WAM_BUS_OK);
     assert_false(idled); /* once per change */
-    /* enable: SET MODE = TORQUE, then GET MODE after GET P until all seven confirm */
+    /* enable: SET MODE = TORQUE and a GET MODE at once (armctl: after the cycle's controller step, the
+     * replies come in the rest of the period), then GET MODE after GET P until all seven confirm */
     assert_int_equal(wam_bus_pucks_mode(&r->wb, PUCK_MODE_TORQUE, 0.05, &idled), WAM_BUS_OK);
     assert_int_equal(wam_bus_torque(&r->wb, text, sizeof text), WAM_TORQUE_PENDING);
+    assert_int_equal(r->wb.torque.mode_gets, 1);
+    can_wait_us(&r->host, 1000);
     int k = 0;
     for (; k < 10 && wam_bus_torque(&r->wb, text, sizeof text) != WAM_TORQUE_CONFIRMED; k++) {
         assert_int_equal(rig_cycle(r, jt, jp), WAM_LINK_OK);
     }
-    assert_true(k >= 1 && k <= 2);
+    assert_int_equal(k, 1); /* confirmed by the first cycle's drain of the replies */
     assert_string_equal(text, "7/7 pucks confirmed MODE = torque");
-    assert_true(r->wb.torque.mode_gets >= 1 && r->wb.torque.mode_gets <= 2);
+    assert_int_equal(r->wb.torque.mode_gets, 1);
     uint64_t gets = r->wb.torque.mode_gets;
     assert_int_equal(rig_cycle(r, jt, jp), WAM_LINK_OK);
     assert_int_equal(r->wb.torque.mode_gets, gets); /* no more GET MODE once confirmed */
@@ -284,6 +287,7 @@ static void test_torque_mode_handshake(void **state)
     safety_module_idle(&r->pk.sm, r->bus.now_us);
     assert_int_equal(rig_cycle(r, jt, jp), WAM_LINK_OK);
     assert_int_equal(wam_bus_pucks_mode(&r->wb, PUCK_MODE_TORQUE, 0.05, &idled), WAM_BUS_OK);
+    can_wait_us(&r->host, 1000);
     for (k = 0; k < 100 && wam_bus_torque(&r->wb, text, sizeof text) == WAM_TORQUE_PENDING; k++) {
         assert_int_equal(rig_cycle(r, jt, jp), WAM_LINK_OK);
     }
