@@ -50,8 +50,8 @@
  *
  * Torque mode (wam_bus_pucks_mode): the controller says each cycle which MODE
  * it wants the pucks in. IDLE: zero torques and SET MODE = IDLE to 0x404 once
- * per change. TORQUE: SET MODE = TORQUE to 0x404, then a GET MODE to 0x404
- * after every GET P until every puck has answered MODE = TORQUE
+ * per change. TORQUE: SET MODE = TORQUE and a GET MODE to 0x404 at once, then
+ * a GET MODE to 0x404 after every GET P until every puck has answered MODE = TORQUE
  * (WAM_TORQUE_CONFIRMED) or timeout_s has passed (WAM_TORQUE_TIMEOUT, the
  * text names the first puck not confirmed and the MODE it reported).
  *
@@ -216,10 +216,11 @@ wam_bus_err_t wam_bus_safe_hold(wam_bus_t *wb);
 
 /**
  * The MODE the controller wants the pucks in, called once per cycle after the controller's step
- * (PUCK_MODE_IDLE or PUCK_MODE_TORQUE; anything else is WAM_BUS_E_STATE). A change to IDLE sends
- * zero torques and SET MODE = IDLE to 0x404 (wam_bus_safe_hold) and returns *idled = true (may be
- * NULL); a change to TORQUE sends SET MODE = TORQUE to 0x404 and starts the confirmation, which
- * must complete within timeout_s (s, > 0). Repeating the same mode sends nothing.
+ * (PUCK_MODE_IDLE or PUCK_MODE_TORQUE; anything else, a call before start-up or timeout_s outside
+ * (0, 1e6) s is WAM_BUS_E_STATE). A change to IDLE sends zero torques and SET MODE = IDLE to 0x404
+ * (wam_bus_safe_hold) and returns *idled = true (idled may be NULL); a change to TORQUE sends SET
+ * MODE = TORQUE and GET MODE to 0x404 and starts the confirmation, which must complete within
+ * timeout_s. Repeating the same mode sends nothing (after wam_bus_safe_hold any mode is a change).
  */
 wam_bus_err_t wam_bus_pucks_mode(wam_bus_t *wb, int mode, double timeout_s, bool *idled);
 
