@@ -19,6 +19,8 @@ typedef struct {
 
 static fx_t fx;
 
+static void step1(void);
+
 static void setup_scenario(const char *path)
 {
     scenario_t s;
@@ -40,6 +42,8 @@ static void setup_scenario(const char *path)
     }
     assert_int_equal(app_ctl_event(&fx.a, SUP_EV_STARTUP_OK, APP_FAULT_NONE, "test start-up"), 0);
     assert_int_equal(app_ctl_command(&fx.a, APP_CMD_ENABLE, "test"), 0);
+    app_ctl_set_pucks_torque(&fx.a, APP_TORQUE_CONFIRMED, "test: pucks in torque mode");
+    step1();
     assert_int_equal(fx.a.sup.state, SUP_HOLD);
 }
 

@@ -23,6 +23,8 @@ typedef struct {
 
 static fx_t fx;
 
+static void step1(void);
+
 static void setup(void)
 {
     scenario_t s;
@@ -48,6 +50,9 @@ static void setup(void)
     app_ctl_set_proximity_source(&fx.a, app_obstacles_proximities, &fx.obs);
     assert_int_equal(app_ctl_event(&fx.a, SUP_EV_STARTUP_OK, APP_FAULT_NONE, "test"), 0);
     assert_int_equal(app_ctl_command(&fx.a, APP_CMD_ENABLE, "test"), 0);
+    app_ctl_set_pucks_torque(&fx.a, APP_TORQUE_CONFIRMED, "test: pucks in torque mode");
+    step1();
+    assert_int_equal(fx.a.sup.state, SUP_HOLD);
 }
 
 static void step1(void)

@@ -33,6 +33,9 @@ static fx_t fx;
 #define STALL_S 0.008
 #endif
 
+static void plant(double dt_s);
+static void cycle(double dt_told);
+
 static void setup(double rate_hz)
 {
     scenario_t s;
@@ -60,6 +63,10 @@ static void setup(double rate_hz)
     }
     assert_int_equal(app_ctl_event(&fx.a, SUP_EV_STARTUP_OK, APP_FAULT_NONE, "test"), 0);
     assert_int_equal(app_ctl_command(&fx.a, APP_CMD_ENABLE, "test"), 0);
+    app_ctl_set_pucks_torque(&fx.a, APP_TORQUE_CONFIRMED, "test: pucks in torque mode");
+    cycle(1.0 / rate_hz);
+    plant(1.0 / rate_hz);
+    assert_int_equal(fx.a.sup.state, SUP_HOLD);
 }
 
 /* The plant for dt_s seconds under the last torques: q̈ = (τ − g_model(q))/I, the gravity the servo
