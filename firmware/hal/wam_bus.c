@@ -290,6 +290,25 @@ static wam_bus_err_t enumerate(wam_bus_t *wb)
         wb->found[id] = true;
         wb->stat[id] = stat;
     }
+    /* A configured node the scan missed gets the start-up's property timeout and retries before it is
+     * called missing: the scan's short per-ID timeout is libbarrett's, for IDs that may be empty, and a
+     * loaded host (or a busy bus) can miss it for a node that is there. */
+    for (int i = 0; i <= wb->n; i++) {
+        int id = i < wb->n ? c->puck[i].node_id : c->safety_node_id;
+        if (id <= 0 || id > PUCK_MAX_NODE || wb->found[id]) {
+            continue;
+        }
+        int32_t stat;
+        wam_bus_err_t e = get_code(wb, id, 5 /* STAT */, s_to_us(c->property_timeout_s), 1 + c->property_retries, &stat);
+        if (e == WAM_BUS_E_CAN) {
+            return e;
+        }
+        if (e == WAM_BUS_OK) {
+            wb->found[id] = true;
+            wb->stat[id] = stat;
+            wb->enumerate_rescans++;
+        }
+    }
     for (int id = 1; id <= PUCK_MAX_NODE; id++) {
         if (!wb->found[id]) {
             continue;
@@ -308,8 +327,8 @@ static wam_bus_err_t enumerate(wam_bus_t *wb)
         if (!wb->found[id]) {
             snprintf(wb->msg, sizeof wb->msg,
                      "a configured puck did not answer: puck %d (motor %d) gave no reply to GET STAT while "
-                     "enumerating IDs 1..31",
-                     id, c->puck[i].motor);
+                     "enumerating IDs 1..31, nor to %d more of %.1f ms",
+                     id, c->puck[i].motor, 1 + c->property_retries, c->property_timeout_s * 1e3);
             return WAM_BUS_E_MISSING_PUCK;
         }
         int32_t r = wb->role[id] & PUCK_ROLE_MASK;

@@ -181,6 +181,7 @@ typedef struct {
     int64_t t_request_us;
     bool found[PUCK_MAX_NODE + 1];
     int32_t role[PUCK_MAX_NODE + 1], vers[PUCK_MAX_NODE + 1], stat[PUCK_MAX_NODE + 1];
+    uint32_t enumerate_rescans; /* configured nodes the scan missed and the retries found (start-up) */
     int32_t safety_zero;
     wam_bus_stats_t stats;
     char msg[200];                 /* detail of the last error */

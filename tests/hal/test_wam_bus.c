@@ -117,6 +117,18 @@ static void test_missing_puck(void **state)
     rig_free(r);
 }
 
+/* A configured puck that answers the scan's GET STAT later than its 1 ms (a loaded host, a busy
+ * bus) is asked again with the property timeout before it is called missing. */
+static void test_slow_puck_found_on_rescan(void **state)
+{
+    (void)state;
+    rig_t *r = rig_new("wam7", 3);
+    can_loopback_set_delay(&r->bus, 4, 2000); /* 2 ms: over enumerate_timeout_s, under property_timeout_s */
+    assert_int_equal(wam_bus_startup(&r->wb, r->home), WAM_BUS_OK);
+    assert_int_equal(r->wb.enumerate_rescans, 1);
+    rig_free(r);
+}
+
 static void test_wrong_firmware(void **state)
 {
     (void)state;
@@ -646,6 +658,7 @@ int main(void)
         cmocka_unit_test(test_startup_and_cycles),
         cmocka_unit_test(test_startup_wam4),
         cmocka_unit_test(test_missing_puck),
+        cmocka_unit_test(test_slow_puck_found_on_rescan),
         cmocka_unit_test(test_wrong_firmware),
         cmocka_unit_test(test_startup_order_on_the_bus),
         cmocka_unit_test(test_set_form_position_replies),
