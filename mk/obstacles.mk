@@ -29,6 +29,9 @@ bench-obstacles: $(BUILD)/bin/bench_obstacles
 	@mkdir -p $(BUILD)/bench
 	$(BUILD)/bin/bench_obstacles config/robots/wam7.ini config/robots/wam7_collision.ini $(BUILD)/bench/obstacles.json
 
-# The controller's obstacle set (firmware/app/app_obstacles.c, in armprox): tests/app link it.
-TESTDIR_LIBS_app := armprox $(TESTDIR_LIBS_app)
-TESTDIR_LDLIBS_app += $(PROX_LDLIBS)
+# Who links armprox gets libccd (mk/rules.mk LIB_LDLIBS_); the controller's obstacle set
+# (firmware/app/app_obstacles.c) is in armprox and called from armapp, the simulator's obstacle
+# ground truth (sim/obstacle_truth.c) from armsim: each pulls it in after itself (LIB_DEPS_).
+LIB_LDLIBS_armprox := $(PROX_LDLIBS)
+LIB_DEPS_armapp += armprox
+LIB_DEPS_armsim += armprox

@@ -28,13 +28,19 @@ ALL_OBJS += $(call objs_of,$(2),$(LIB_SRCS_$(1)))
 endef
 $(foreach l,$(LIBS),$(foreach v,$(or $(LIB_VARIANTS_$(l)),$(HOST_VARIANTS)),$(eval $(call lib_rules,$(l),$(v)))))
 
-libfiles = $(foreach l,$(2),$(BUILD)/$(1)/lib/lib$(l).a)
+# A library's own library dependencies (LIB_DEPS_x: linked after every listed library but the base
+# ones, LINK_BASE_LIBS, which they may use themselves) and system libraries (LIB_LDLIBS_x: added to
+# every link that uses x), so a program lists only what it calls.
+LINK_BASE_LIBS := armcfg armcore
+lib_closure = $(filter-out $(LINK_BASE_LIBS),$(1)) $(sort $(foreach l,$(1),$(LIB_DEPS_$(l)))) $(filter $(LINK_BASE_LIBS),$(1))
+libfiles = $(foreach l,$(call lib_closure,$(2)),$(BUILD)/$(1)/lib/lib$(l).a)
+lib_ldlibs = $(sort $(foreach l,$(call lib_closure,$(1)),$(LIB_LDLIBS_$(l))))
 
 # ---- programs: build/bin/<name> (double) and build/asan/bin/<name> ----------
 define prog_rules
 $(3): $(call objs_of,$(2),$(PROG_SRCS_$(1))) $(call libfiles,$(2),$(PROG_LIBS_$(1)))
 	@mkdir -p $$(@D)
-	$$(CC) $$(VARIANT_LDFLAGS_$(2)) -o $$@ $$^ $$(PROG_LDLIBS_$(1)) -lm
+	$$(CC) $$(VARIANT_LDFLAGS_$(2)) -o $$@ $$^ $$(PROG_LDLIBS_$(1)) $$(call lib_ldlibs,$$(PROG_LIBS_$(1))) -lm
 ALL_OBJS += $(call objs_of,$(2),$(PROG_SRCS_$(1)))
 endef
 $(foreach p,$(PROGS),$(eval $(call prog_rules,$(p),double,$(BUILD)/bin/$(p))))
@@ -46,7 +52,7 @@ ASAN_PROG_BINS := $(foreach p,$(PROGS),$(BUILD)/asan/bin/$(p))
 define test_rules
 $(BUILD)/$(2)/tests/$(1)/$(3): $(call objs_of,$(2),tests/$(1)/$(3).c $(TESTDIR_EXTRA_SRCS_$(1))) $(call libfiles,$(2),$(TESTDIR_LIBS_$(1)))
 	@mkdir -p $$(@D)
-	$$(CC) $$(VARIANT_LDFLAGS_$(2)) -o $$@ $$^ $$(TESTDIR_LDLIBS_$(1)) -lcmocka -lm
+	$$(CC) $$(VARIANT_LDFLAGS_$(2)) -o $$@ $$^ $$(TESTDIR_LDLIBS_$(1)) $$(call lib_ldlibs,$$(TESTDIR_LIBS_$(1))) -lcmocka -lm
 TEST_BINS += $(BUILD)/$(2)/tests/$(1)/$(3)
 ALL_OBJS += $(call objs_of,$(2),tests/$(1)/$(3).c $(TESTDIR_EXTRA_SRCS_$(1)))
 endef

@@ -158,6 +158,15 @@ int sim_node_init(sim_node_t *sn, can_if_t *c, char *err, size_t errlen)
         sn->w = NULL;
         return -1;
     }
+    /* the robot's collision shapes (config/robots/<name>_collision.ini, when there is one) against the
+     * scene's static objects: the ground-truth distances and contacts of the report */
+    char cpath[256];
+    snprintf(cpath, sizeof cpath, "config/robots/%s_collision.ini", sn->m->name);
+    if (obstacle_truth_init(&sn->ot, sn->m, sn->scene, cpath, err, errlen) != 0) {
+        sim_world_destroy(sn->w);
+        sn->w = NULL;
+        return -1;
+    }
     sn->wall0_us = wall_us();
     sn->last_rx_wall_us = sn->wall0_us;
     sn->t_us = 0;
@@ -354,6 +363,11 @@ static void step_world(sim_node_t *sn)
             sn->gt_limit_margin_min_rad = fmin(sn->gt_limit_margin_min_rad, mg);
         }
     }
+    if (sn->ot.n_obstacles > 0 || sn->scene != NULL) {
+        static sim_snapshot_t snap; /* large; one world per process */
+        sim_world_snapshot(sn->w, &snap);
+        obstacle_truth_step(&sn->ot, sn->m, q, &snap, (double)sn->t_us * 1e-6);
+    }
     /* bus time of the cycle just ended */
     double load = (double)bus_time_cycle_load_ppm(&sn->cyc) / 1e6;
     sn->load_sum += load;
@@ -509,5 +523,6 @@ void sim_node_write_json(const sim_node_t *sn, FILE *f)
     fprintf(f, "  \"sim_fault_frames\": {\"dropped\": %llu, \"delayed\": %llu, \"silenced\": %llu},\n",
             (unsigned long long)sn->fault_dropped, (unsigned long long)sn->fault_delayed,
             (unsigned long long)sn->fault_silenced);
+    obstacle_truth_write_json(&sn->ot, sn->period_s, f);
     fprintf(f, "  \"safety_mode\": %d\n", (int)sn->pk.sm.mode);
 }

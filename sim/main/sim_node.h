@@ -28,6 +28,7 @@
 #include "bus_time.h"
 #include "can.h"
 #include "chain.h"
+#include "obstacle_truth.h"
 #include "pucks.h"
 #include "scene.h"
 #include "sim_config.h"
@@ -103,6 +104,9 @@ typedef struct sim_node {
     double gt_limit_margin_min_rad;
     uint64_t frames_rx, frames_tx;
     int64_t last_rx_wall_us;  /* wall time of the last frame received */
+
+    /* robot–obstacle ground truth (contacts, distances; sim/obstacle_truth.h) */
+    obstacle_truth_t ot;
 
     /* fault injection (configuration: fault, before sim_node_init; results for the report) */
     sim_fault_t fault;
