@@ -249,6 +249,8 @@ int app_ctl_init(app_ctl_t *a, const chain_model_t *m, const app_params_t *p, co
     a->met.min_manipulability = 1e9;
     a->met.min_det_square = 1e9;
     a->met.min_path_scale = 1.0;
+    a->met.fcc_torque_first_t_s = -1;
+    a->met.fcc_proximity_first_t_s = -1;
     a->last_class = 0;
     a->prev_state = SUP_INIT;
     record_reason(a, "starting");
@@ -917,6 +919,12 @@ static void update_metrics(app_ctl_t *a, bool active)
         }
         a->last_class = cls;
     }
+    if (tm->hier.rule == HIER_RULE_FCC_TORQUE && mt->fcc_torque_first_t_s < 0) {
+        mt->fcc_torque_first_t_s = a->t_s;
+    }
+    if (tm->hier.rule == HIER_RULE_FCC_PROXIMITY && mt->fcc_proximity_first_t_s < 0) {
+        mt->fcc_proximity_first_t_s = a->t_s;
+    }
     int act = tm->hier.active;
     if (act >= 0 && act < STRATEGY_MAX) {
         mt->strategy_cycles[act]++;
@@ -1151,9 +1159,11 @@ static bool motion_line(app_ctl_t *a, double dt)
 {
     char why[APP_REASON_LEN];
     bool active_line = false;
+    /* a forced policy (one strategy decides, goal_params) and the settling hold see no incidents */
+    bool forced = a->settling || (a->goal.policy != APP_POLICY_HIERARCHY && a->goal.policy != APP_POLICY_REGIONS);
     redundancy_input_t in = {
-        .q_meas = a->q, .tau_ext_nm = a->tau_ext_valid ? a->tau_ext : NULL, .prox = a->n_prox > 0 ? a->prox : NULL,
-        .n_prox = a->n_prox};
+        .q_meas = a->q, .tau_ext_nm = a->tau_ext_valid && !forced ? a->tau_ext : NULL,
+        .prox = a->n_prox > 0 && !forced ? a->prox : NULL, .n_prox = forced ? 0 : a->n_prox};
     redundancy_setpoint_t sp;
     a->gp.period_s = r_from_double(dt); /* the set-point advances by the time that really passed */
     redundancy_error_t re = redundancy_step(a->m, &a->gp, &a->traj, &a->rst, &in, &sp, &a->tm);
@@ -1322,6 +1332,8 @@ void app_metrics_write_json(const app_ctl_t *a, FILE *f)
     json_num(f, "ext_torque_max_nm", m->ext_torque_max_nm, true);
     fprintf(f, "  \"ext_torque_max_joint\": %d,\n", m->ext_torque_max_joint);
     json_num(f, "ext_torque_line_max_nm", m->ext_torque_line_max_nm, true);
+    json_num(f, "fcc_torque_first_t_s", m->fcc_torque_first_t_s >= 0 ? m->fcc_torque_first_t_s : NAN, true);
+    json_num(f, "fcc_proximity_first_t_s", m->fcc_proximity_first_t_s >= 0 ? m->fcc_proximity_first_t_s : NAN, true);
     json_num(f, "stall_max_ms", m->stall_max_s * 1e3, true);
     fprintf(f, "  \"admission_cycles_max\": %u,\n", (unsigned)m->admission_cycles_max);
     fprintf(f, "  \"goals_aborted\": %llu,\n", (unsigned long long)m->goals_aborted);

@@ -183,6 +183,8 @@ typedef struct {
     double ext_torque_max_nm;        /* the largest |τ̂_ext,i| of the momentum observer while torque was on */
     int ext_torque_max_joint;        /* 1-based */
     double ext_torque_line_max_nm;   /* the same, only while a line runs (what FCC/OA's torque rule saw) */
+    double fcc_torque_first_t_s;     /* the first cycle FCC/OA's torque rule fired (controller time, s; -1: never) */
+    double fcc_proximity_first_t_s;  /* the same for its proximity rule */
     double stall_max_s;              /* the longest span of one cycle (s) */
     uint64_t faults;
     uint64_t solver_stops;

@@ -28,6 +28,8 @@
 
 #include "app_body.h"
 #include "app_ctl.h"
+#include "app_obstacles.h"
+#include "scene_obstacles.h"
 #include "body_config.h"
 #include "bus_config.h"
 #include "can.h"
@@ -661,6 +663,46 @@ static int goal_from_lcm(const armlcm_cartesian_goal_t *m, app_goal_t *g, char *
     return 0;
 }
 
+/* ---- the known obstacles ----------------------------------------------------------- */
+
+/*
+ * The robot's collision model (config/robots/<name>_collision.ini) and the static objects of the
+ * scene at scene_path, staged as the controller's obstacle set (in effect from the first cycle).
+ */
+static int ctl_setup_obstacles(app_obstacles_t *o, const chain_model_t *m, const char *scene_path, char *err,
+                               size_t errlen)
+{
+    char cpath[256];
+    snprintf(cpath, sizeof cpath, "config/robots/%s_collision.ini", m->name);
+    if (scene_path[0] == '\0') {
+        snprintf(err, errlen, "obstacles_known = true but the scenario has no scene");
+        return -1;
+    }
+    if (app_obstacles_init(o, cpath, m, err, errlen) != 0) {
+        return -1;
+    }
+    scene_obstacle_t so[APP_MAX_OBSTACLES];
+    int n = scene_obstacles_load(scene_path, so, APP_MAX_OBSTACLES, err, errlen);
+    if (n < 0) {
+        return -1;
+    }
+    app_obstacle_spec_t spec[APP_MAX_OBSTACLES];
+    for (int k = 0; k < n; k++) {
+        spec[k].shape = so[k].shape;
+        memcpy(spec[k].xyz_m, so[k].xyz_m, sizeof spec[k].xyz_m);
+        memcpy(spec[k].size_m, so[k].size_m, sizeof spec[k].size_m);
+        /* R = Rz(yaw)·Ry(pitch)·Rx(roll) as a unit quaternion (w, x, y, z) */
+        double cr = cos(so[k].rpy_rad[0] / 2), sr = sin(so[k].rpy_rad[0] / 2);
+        double cp = cos(so[k].rpy_rad[1] / 2), sp = sin(so[k].rpy_rad[1] / 2);
+        double cy = cos(so[k].rpy_rad[2] / 2), sy = sin(so[k].rpy_rad[2] / 2);
+        spec[k].quat_wxyz[0] = cr * cp * cy + sr * sp * sy;
+        spec[k].quat_wxyz[1] = sr * cp * cy - cr * sp * sy;
+        spec[k].quat_wxyz[2] = cr * sp * cy + sr * cp * sy;
+        spec[k].quat_wxyz[3] = cr * cp * sy - sr * sp * cy;
+    }
+    return app_obstacles_stage(o, 0, n, spec, err, errlen);
+}
+
 /* ---- fault injection (--fault, docs/faults.md) ---------------------------------- */
 
 /* What the loop saw, for the report: cycles are app.cycle numbers (1 = the first control cycle). */
@@ -1050,6 +1092,15 @@ int main(int argc, char **argv)
     if (app_ctl_init(&app, &model, &P, q0, err, sizeof err) != 0) {
         fprintf(stderr, "armctl: %s\n", err);
         return 2;
+    }
+    /* the obstacles the controller knows (FCC/OA): the scene's static objects, when the scenario says so */
+    static app_obstacles_t obstacles;
+    if (have_scn && scn.obstacles_known && ctl_setup_obstacles(&obstacles, &model, scn.scene_path, err, sizeof err) != 0) {
+        fprintf(stderr, "armctl: %s\n", err);
+        return 2;
+    }
+    if (have_scn && scn.obstacles_known) {
+        app_ctl_set_proximity_source(&app, app_obstacles_proximities, &obstacles);
     }
     /* the humanoid: the pelvis drives follow the arm's motors on the bus (docs/humanoid.md §8) */
     static app_body_t body;

@@ -80,6 +80,9 @@ static int handle_scenario(loader_t *L, const char *sec, const char *key, const 
     if (strcmp(key, "scene") == 0) {
         return copy_text(L, sec, key, value, s->scene_path, sizeof s->scene_path);
     }
+    if (strcmp(key, "obstacles_known") == 0) {
+        return cfg_parse_bool(value, &s->obstacles_known) == 0 ? 1 : bad(L, sec, key, value, "true or false");
+    }
     if (strcmp(key, "mode") == 0) {
         if (strcmp(value, "lockstep") == 0) {
             s->mode = SCN_MODE_LOCKSTEP;

@@ -116,6 +116,7 @@ typedef struct {
     char robot_path[SCN_PATH_LEN];
     char controller_path[SCN_PATH_LEN]; /* "" = the controller's default */
     char scene_path[SCN_PATH_LEN];      /* "" = no scene */
+    bool obstacles_known;               /* the controller is given the scene's static objects (FCC/OA); else only the world has them */
     scn_mode_t mode;
     double rate_hz;
     double settle_s;

@@ -110,7 +110,8 @@ def inproc():
     out = os.path.join(BUILD, "hil-test", "inproc")
     hil(out, ["config/scenarios/lau_wai_line.ini:fast_closed", "config/scenarios/lau_wai_line.ini:fast_open",
               "config/scenarios/lau_wai_policies.ini", "config/scenarios/wam7_singular_approach.ini:fixed",
-              "config/scenarios/wam7_singular_approach.ini:hierarchy", "config/scenarios/wam7_default_gains.ini"],
+              "config/scenarios/wam7_singular_approach.ini:hierarchy", "config/scenarios/wam7_default_gains.ini",
+              "config/scenarios/wam7_obstacle_line.ini:hierarchy", "config/scenarios/wam7_obstacle_line.ini:fixed"],
         ["--transport", "inproc", "--no-plots"])
     hil(out + "-slow", ["config/scenarios/lau_wai_line.ini:slow_closed"], ["--transport", "inproc", "--short",
                                                                           "--no-plots"])
@@ -158,6 +159,21 @@ def inproc():
           "status %s, goals done %s, faults %s, path max %.2f mm, velocity %.3f of the limit (true %.3f)" %
           (dg["status"], dg["goals_done"], [f["text"] for f in dg["faults"]][:2], dg["path_max_mm"] or -1,
            dg["max_joint_velocity_ratio"], dg["ground_truth_max_joint_velocity_ratio"] or -1))
+
+    oh = rep(out, "wam7_obstacle_line-hierarchy")
+    of = rep(out, "wam7_obstacle_line-fixed")
+    check("wam7_obstacle_line: FCC/OA keeps the upper arm off the known pole (no contact, >= 20 mm, path <= 2 mm)",
+          oh["status"] == "completed" and not oh["faults"] and oh["robot_obstacle_contacts"] == 0 and
+          (oh["min_obstacle_distance_mm"] or -1) >= 20.0 and oh["path_max_mm"] <= 2.0 and
+          (oh["strategy_share"] or {}).get("fcc_oa", 0) > 0.5,
+          "status %s, faults %d, contacts %s, closest %.1f mm (ground truth), path max %.2f mm, share %s" %
+          (oh["status"], len(oh["faults"]), oh["robot_obstacle_contacts"], oh["min_obstacle_distance_mm"] or -1,
+           oh["path_max_mm"], oh["strategy_share"]))
+    check("wam7_obstacle_line fixed (theta_3 held): the upper arm meets the pole",
+          (of["robot_obstacle_contacts"] or 0) > 0,
+          "contacts %s steps, force max %.0f N, closest %.1f mm, status %s" %
+          (of["robot_obstacle_contacts"], of["contact_force_max_n"] or -1, of["min_obstacle_distance_mm"] or 0,
+           of["status"]))
 
 
 def hubo():
