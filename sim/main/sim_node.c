@@ -366,7 +366,7 @@ static void step_world(sim_node_t *sn)
     if (sn->ot.n_obstacles > 0 || sn->scene != NULL) {
         static sim_snapshot_t snap; /* large; one world per process */
         sim_world_snapshot(sn->w, &snap);
-        obstacle_truth_step(&sn->ot, sn->m, q, &snap, (double)sn->t_us * 1e-6);
+        obstacle_truth_step(&sn->ot, sn->m, q, &snap, sim_world_time(sn->w));
     }
     /* bus time of the cycle just ended */
     double load = (double)bus_time_cycle_load_ppm(&sn->cyc) / 1e6;

@@ -111,7 +111,8 @@ def inproc():
     hil(out, ["config/scenarios/lau_wai_line.ini:fast_closed", "config/scenarios/lau_wai_line.ini:fast_open",
               "config/scenarios/lau_wai_policies.ini", "config/scenarios/wam7_singular_approach.ini:fixed",
               "config/scenarios/wam7_singular_approach.ini:hierarchy", "config/scenarios/wam7_default_gains.ini",
-              "config/scenarios/wam7_obstacle_line.ini:hierarchy", "config/scenarios/wam7_obstacle_line.ini:fixed"],
+              "config/scenarios/wam7_obstacle_line.ini:hierarchy", "config/scenarios/wam7_obstacle_line.ini:fixed",
+              "config/scenarios/wam7_elbow_contact.ini:hierarchy", "config/scenarios/wam7_elbow_contact.ini:fixed"],
         ["--transport", "inproc", "--no-plots"])
     hil(out + "-slow", ["config/scenarios/lau_wai_line.ini:slow_closed"], ["--transport", "inproc", "--short",
                                                                           "--no-plots"])
@@ -174,6 +175,22 @@ def inproc():
           "contacts %s steps, force max %.0f N, closest %.1f mm, status %s" %
           (of["robot_obstacle_contacts"], of["contact_force_max_n"] or -1, of["min_obstacle_distance_mm"] or 0,
            of["status"]))
+
+    ch = rep(out, "wam7_elbow_contact-hierarchy")
+    cf = rep(out, "wam7_elbow_contact-fixed")
+    check("wam7_elbow_contact: the observer detects the unknown pole (<= 20 ms), FCC/OA frees the elbow "
+          "(contact <= 300 ms), the line completes (path <= 5 mm, no fault)",
+          ch["status"] == "completed" and not ch["faults"] and ch["contact_detect_latency_ms"] is not None and
+          0 <= ch["contact_detect_latency_ms"] <= 20 and (ch["contact_duration_ms"] or 1e9) <= 300 and
+          ch["path_max_mm"] <= 5.0,
+          "status %s, detected after %s ms, contact %s ms (%s steps), force max %.0f N, path max %.2f mm" %
+          (ch["status"], ch["contact_detect_latency_ms"], ch["contact_duration_ms"], ch["robot_obstacle_contacts"],
+           ch["contact_force_max_n"] or -1, ch["path_max_mm"]))
+    check("wam7_elbow_contact fixed (theta_3 held): pressed against the pole for longer, the run ends in a fault",
+          (cf["contact_duration_ms"] or 0) > 2 * (ch["contact_duration_ms"] or 0) and cf["status"] == "fault",
+          "contact %s ms, force max %.0f N, status %s, faults %s" %
+          (cf["contact_duration_ms"], cf["contact_force_max_n"] or -1, cf["status"],
+           [f["text"] for f in cf["faults"]][:1]))
 
 
 def hubo():
