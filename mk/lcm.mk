@@ -52,7 +52,7 @@ all: $(SPY_PROBE_JAR)
 # ---- tools ----
 PROGS += armcmd lcmlog2csv lcm_synth
 PROG_SRCS_armcmd := tools/armcmd/armcmd.c
-PROG_LIBS_armcmd := armlcmlink armlcmtypes
+PROG_LIBS_armcmd := armlcmlink armlcmtypes armcfg armcore
 PROG_LDLIBS_armcmd := $(LCM_LDLIBS)
 PROG_SRCS_lcmlog2csv := tools/lcmlog2csv/lcmlog2csv.c tools/lcmlog2csv/lcmlog_read.c tools/lcmlog2csv/lcmlog_convert.c
 PROG_LIBS_lcmlog2csv := armlcmtypes

@@ -35,3 +35,8 @@ bench-obstacles: $(BUILD)/bin/bench_obstacles
 LIB_LDLIBS_armprox := $(PROX_LDLIBS)
 LIB_DEPS_armapp += armprox
 LIB_DEPS_armsim += armprox
+
+# hil-lcm-scene: an ARM_SCENE sent over LCM mid-run changes what the controller avoids (real time,
+# in-process robot, private network namespace).
+TEST_LABELS += hil-lcm-scene
+TEST_CMD_hil-lcm-scene := BUILD=$(BUILD) tools/netns-run tests/hil/lcm_scene.sh

@@ -703,6 +703,34 @@ static int ctl_setup_obstacles(app_obstacles_t *o, const chain_model_t *m, const
     return app_obstacles_stage(o, 0, n, spec, err, errlen);
 }
 
+/*
+ * An ARM_SCENE message (lcm_link validated its fields) staged as the controller's obstacle set:
+ * in effect from the next cycle. Refused (-1, reason in why) without a collision model (ready),
+ * or when app_obstacles_stage refuses it.
+ */
+static int ctl_stage_scene(app_obstacles_t *o, bool ready, const lcm_link_scene_t *sc, char *why, size_t len)
+{
+    if (!ready) {
+        snprintf(why, len, "scene %d refused: no collision model for this robot (config/robots/<name>_collision.ini), "
+                 "or the humanoid (its torso is app_body's)", (int)sc->scene_id);
+        return -1;
+    }
+    app_obstacle_spec_t spec[APP_MAX_OBSTACLES];
+    int n = sc->n_obstacles;
+    if (n > APP_MAX_OBSTACLES) {
+        snprintf(why, len, "scene %d refused: %d obstacles, at most %d", (int)sc->scene_id, n, APP_MAX_OBSTACLES);
+        return -1;
+    }
+    for (int k = 0; k < n; k++) {
+        const armlcm_obstacle_t *ob = &sc->obstacles[k];
+        spec[k].shape = ob->shape; /* obstacle_t's SHAPE_ codes are app_obstacle_spec_t's */
+        memcpy(spec[k].xyz_m, ob->pose.position_m, sizeof spec[k].xyz_m);
+        memcpy(spec[k].quat_wxyz, ob->pose.quat_wxyz, sizeof spec[k].quat_wxyz);
+        memcpy(spec[k].size_m, ob->size_m, sizeof spec[k].size_m);
+    }
+    return app_obstacles_stage(o, sc->scene_id, n, spec, why, len);
+}
+
 /* ---- fault injection (--fault, docs/faults.md) ---------------------------------- */
 
 /* What the loop saw, for the report: cycles are app.cycle numbers (1 = the first control cycle). */
@@ -1102,6 +1130,21 @@ int main(int argc, char **argv)
     if (have_scn && scn.obstacles_known) {
         app_ctl_set_proximity_source(&app, app_obstacles_proximities, &obstacles);
     }
+    /* ARM_SCENE over LCM needs the robot's collision model: loaded now (no file I/O in the loop) */
+    bool obstacles_ready = have_scn && scn.obstacles_known;
+    if (!obstacles_ready) {
+        char cpath[256];
+        snprintf(cpath, sizeof cpath, "config/robots/%s_collision.ini", model.name);
+        FILE *cf = fopen(cpath, "r");
+        if (cf != NULL) {
+            fclose(cf);
+            if (app_obstacles_init(&obstacles, cpath, &model, err, sizeof err) != 0) {
+                fprintf(stderr, "armctl: %s\n", err);
+                return 2;
+            }
+            obstacles_ready = true;
+        }
+    }
     /* the humanoid: the pelvis drives follow the arm's motors on the bus (docs/humanoid.md §8) */
     static app_body_t body;
     bool has_body = have_scn && scn.has_body;
@@ -1358,9 +1401,14 @@ int main(int argc, char **argv)
                     app_ctl_refuse(&app, why);
                 } else if (msg.channel == LCM_CH_SCENE) {
                     char why[APP_REASON_LEN];
-                    snprintf(why, sizeof why, "scene %d refused: obstacles over LCM are not used by this controller",
-                             (int)msg.u.scene.scene_id);
-                    app_ctl_refuse(&app, why);
+                    if (ctl_stage_scene(&obstacles, obstacles_ready && !has_body, &msg.u.scene, why, sizeof why) != 0) {
+                        app_ctl_refuse(&app, why);
+                    } else {
+                        app_ctl_set_proximity_source(&app, app_obstacles_proximities, &obstacles);
+                        if (!A.quiet) {
+                            fprintf(stderr, "armctl: %s\n", why);
+                        }
+                    }
                 }
             }
             /* the scenario's goals, once the arm has settled */

@@ -31,6 +31,7 @@
 #include <unistd.h>
 
 #include "lcm_link.h"
+#include "scene_obstacles.h"
 
 #define BUF_MAX 4096
 
@@ -42,7 +43,7 @@ static int64_t wall_us(void)
 }
 
 /* Where an option applies. */
-enum { V_ANY = 1, V_GOAL = 2, V_PELVIS = 4 };
+enum { V_ANY = 1, V_GOAL = 2, V_PELVIS = 4, V_SCENE = 8 };
 
 typedef enum {
     O_LCM_URL,
@@ -87,7 +88,7 @@ static const opt_t opts[N_OPTS] = {
     [O_POLICY] = {"--policy", "NAME", V_GOAL,
                   "goal: hierarchy|fixed|sine|regions|fcc_oa|sjvem|mjac|ieo (default hierarchy)"},
     [O_SINE] = {"--sine", "AMP_RAD,PERIOD_S", V_GOAL, "goal, policy sine: amplitude (rad) and period (s, > 0)"},
-    [O_ID] = {"--id", "N", V_GOAL, "goal: goal id, integer 0..2147483647 (default from the clock)"},
+    [O_ID] = {"--id", "N", V_GOAL | V_SCENE, "goal, scene: id, integer 0..2147483647 (default from the clock)"},
 };
 
 static void opt_line(FILE *f, const opt_t *o)
@@ -103,6 +104,7 @@ static void usage_text(FILE *f)
                "       armcmd [OPTIONS] goal --to X,Y,Z [GOAL OPTIONS]\n"
                "       armcmd [OPTIONS] hold\n"
                "       armcmd [OPTIONS] pelvis hold|auto|X,Y,Z [--speed M_S]\n"
+               "       armcmd [OPTIONS] scene SCENE_FILE|clear [--id N]   (the scene file's static objects as ARM_SCENE)\n"
                "Sends one goal or operator command over LCM, checked first as the controller checks it.\n"
                "Numbers are decimal (no hex, inf or nan); each option at most once.\n"
                "options:\n");
@@ -306,19 +308,22 @@ int main(int argc, char **argv)
     int is_cmd = lookup(verb, cmds, 6) > 0;
     int is_goal = strcmp(verb, "goal") == 0 || strcmp(verb, "hold") == 0;
     int is_pelvis = strcmp(verb, "pelvis") == 0;
-    if (!is_cmd && !is_goal && !is_pelvis) {
+    int is_scene = strcmp(verb, "scene") == 0;
+    if (!is_cmd && !is_goal && !is_pelvis && !is_scene) {
         fprintf(stderr, "armcmd: unknown command '%s'\n", verb);
         return usage();
     }
-    unsigned mask = V_ANY | (is_goal ? V_GOAL : 0u) | (is_pelvis ? V_PELVIS : 0u);
+    unsigned mask = V_ANY | (is_goal ? V_GOAL : 0u) | (is_pelvis ? V_PELVIS : 0u) | (is_scene ? V_SCENE : 0u);
     for (int k = 0; k < N_OPTS; k++) {
         if (given[k] && !(opts[k].verbs & mask)) {
             return bad_opt((opt_id_t)k, "is not an option of '%s'", verb);
         }
     }
-    if (npos != (is_pelvis ? 2 : 1)) {
+    if (npos != (is_pelvis || is_scene ? 2 : 1)) {
         if (is_pelvis) {
             fprintf(stderr, "armcmd: pelvis needs hold, auto or a target X,Y,Z\n");
+        } else if (is_scene) {
+            fprintf(stderr, "armcmd: scene needs a scene file or clear\n");
         } else {
             fprintf(stderr, "armcmd: unexpected argument '%s' after %s\n", pos[1], verb);
         }
@@ -439,6 +444,53 @@ int main(int argc, char **argv)
         }
         ch = LCM_CH_GOAL;
         n = armlcm_cartesian_goal_t_encode(buf, 0, BUF_MAX, &g);
+    } else if (is_scene) {
+        static armlcm_scene_t sc;
+        static armlcm_obstacle_t ob[ARMLCM_SCENE_T_MAX_OBSTACLES];
+        scene_obstacle_t so[ARMLCM_SCENE_T_MAX_OBSTACLES];
+        int no = 0;
+        if (strcmp(pos[1], "clear") != 0) {
+            char e[300];
+            no = scene_obstacles_load(pos[1], so, ARMLCM_SCENE_T_MAX_OBSTACLES, e, sizeof e);
+            if (no < 0) {
+                fprintf(stderr, "armcmd: %s\n", e);
+                return 1;
+            }
+        }
+        memset(&sc, 0, sizeof sc);
+        sc.utime = wall_us();
+        sc.scene_id = (int32_t)(wall_us() / 1000 % 2000000000);
+        if (given[O_ID]) {
+            long id;
+            if (parse_int(val[O_ID], 0, 2147483647L, &id) != 0) {
+                return bad_opt(O_ID, "'%s' is not an integer 0..2147483647", val[O_ID]);
+            }
+            sc.scene_id = (int32_t)id;
+        }
+        sc.n_obstacles = (int8_t)no;
+        sc.obstacles = ob;
+        for (int k = 0; k < no; k++) {
+            memset(&ob[k], 0, sizeof ob[k]);
+            ob[k].id = k + 1;
+            ob[k].kind = ARMLCM_OBSTACLE_T_KIND_OBSTACLE;
+            ob[k].shape = (int8_t)so[k].shape;
+            memcpy(ob[k].pose.position_m, so[k].xyz_m, sizeof ob[k].pose.position_m);
+            double cr = cos(so[k].rpy_rad[0] / 2), sr = sin(so[k].rpy_rad[0] / 2);
+            double cp = cos(so[k].rpy_rad[1] / 2), sp = sin(so[k].rpy_rad[1] / 2);
+            double cy = cos(so[k].rpy_rad[2] / 2), sy = sin(so[k].rpy_rad[2] / 2);
+            ob[k].pose.quat_wxyz[0] = cr * cp * cy + sr * sp * sy;
+            ob[k].pose.quat_wxyz[1] = sr * cp * cy - cr * sp * sy;
+            ob[k].pose.quat_wxyz[2] = cr * sp * cy + sr * cp * sy;
+            ob[k].pose.quat_wxyz[3] = cr * cp * sy - sr * sp * cy;
+            memcpy(ob[k].size_m, so[k].size_m, sizeof ob[k].size_m);
+        }
+        r = lcm_link_check_scene(&sc);
+        if (r != AW_OK) {
+            fprintf(stderr, "armcmd: the controller would reject this scene (%s)\n", aw_reason_name(r));
+            return 1;
+        }
+        ch = LCM_CH_SCENE;
+        n = armlcm_scene_t_encode(buf, 0, BUF_MAX, &sc);
     } else {
         armlcm_pelvis_command_t p;
         const char *target = pos[1];
