@@ -15,8 +15,8 @@ SIM_LDLIBS := $(shell pkg-config --libs ode 2>/dev/null || echo -lode) -linih
 
 # tests/sim/ also holds the pucks' suites, so link their library when it exists.
 TESTDIRS += sim
-TESTDIR_LIBS_sim := armsim $(filter armpucks armhal,$(LIBS)) armcfg armcore
-TESTDIR_LDLIBS_sim := $(SIM_LDLIBS)
+TESTDIR_LIBS_sim := $(filter armsimnode,$(LIBS)) armsim $(filter armpucks armhal,$(LIBS)) armcfg armcore
+TESTDIR_LDLIBS_sim := $(SIM_LDLIBS) -lpthread
 TESTDIR_EXTRA_SRCS_sim := tests/support/test_support.c
 
 PROGS += bench_sim

@@ -26,7 +26,7 @@ typedef struct {
     int32_t role;          /* ROLE the emulator reports (256 = TATER | MagEncOnSerial) */
 } bus_puck_cfg_t;
 
-typedef struct {
+typedef struct bus_config {
     /* [bus] */
     char interface[16];          /* SocketCAN interface, e.g. vcan0 */
     int32_t bitrate_bit_s;       /* 1000000 */

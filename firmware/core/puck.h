@@ -24,12 +24,19 @@
 
 #include "scalar.h"
 
-/** A classical CAN frame as the core sees it (no Linux headers): 11-bit ID, 0..8 data bytes. */
-typedef struct {
+/**
+ * A classical CAN frame: 11-bit ID, 0..8 data bytes. The CAN contract (firmware/hal/can.h) owns this
+ * type; the core repeats the identical definition under the same guard so that it needs no hal header
+ * (tests/hal/test_can_contract.c checks the two agree).
+ */
+#ifndef ARM_CAN_FRAME_T
+#define ARM_CAN_FRAME_T
+typedef struct arm_can_frame {
     uint32_t id;     /* 11-bit standard identifier */
     uint8_t dlc;     /* data length, 0..8 */
     uint8_t data[8]; /* payload; bytes past dlc are zero */
 } can_frame_t;
+#endif
 
 /* ---- IDs and groups ------------------------------------------------------ */
 

@@ -55,11 +55,20 @@ void can_loopback_silence(can_loopback_bus_t *bus, int node, bool silent)
     }
 }
 
+/* The loopback's private state in can_if_t.priv. */
+typedef struct {
+    can_loopback_bus_t *bus;
+    int idx; /* endpoint index on the bus */
+} lb_priv_t;
+_Static_assert(sizeof(lb_priv_t) <= CAN_IF_PRIV_BYTES, "loopback state fits can_if_t.priv");
+
+static lb_priv_t *priv_of(can_if_t *c) { return (lb_priv_t *)(void *)c->priv; }
+
 static can_loopback_bus_t *bus_of(can_if_t *c, int *idx)
 {
-    can_loopback_bus_t *b = (can_loopback_bus_t *)c->impl;
-    *idx = c->fd; /* the loopback keeps its endpoint index in fd's place */
-    return b;
+    lb_priv_t *p = priv_of(c);
+    *idx = p->idx;
+    return p->bus;
 }
 
 static can_err_t lb_send(can_if_t *c, const can_frame_t *f)
@@ -250,18 +259,72 @@ static const can_ops_t lb_ops = {lb_send, lb_recv, lb_set_filters, lb_now_us, lb
 can_err_t can_loopback_open(can_if_t *c, can_loopback_bus_t *bus, const char *name)
 {
     memset(c, 0, sizeof *c);
-    c->fd = -1;
     for (int i = 0; i < CANLB_MAX_ENDPOINTS; i++) {
         if (!bus->ep[i].open) {
             bus->ep[i].open = true;
             bus->ep[i].count = 0;
             bus->ep[i].c = c;
-            c->impl = bus;
-            c->fd = i;
+            priv_of(c)->bus = bus;
+            priv_of(c)->idx = i;
             c->ops = &lb_ops;
             snprintf(c->name, sizeof c->name, "%s", name ? name : "loopback");
             return CAN_OK;
         }
     }
     return CAN_E_FULL;
+}
+
+void can_loopback_set_state(can_if_t *c, can_state_t s)
+{
+    if (c != NULL && c->ops == &lb_ops) {
+        c->state = s;
+    }
+}
+
+/* ---- named buses for the registry (loopback:NAME) ---- */
+
+#define CANLB_MAX_NAMED 4
+static struct {
+    char name[16];
+    can_loopback_bus_t *bus;
+} named[CANLB_MAX_NAMED];
+
+int can_loopback_bus_register(can_loopback_bus_t *bus, const char *name)
+{
+    if (name == NULL || strlen(name) >= sizeof named[0].name) {
+        return -1;
+    }
+    int slot = -1;
+    for (int i = 0; i < CANLB_MAX_NAMED; i++) {
+        if (named[i].bus != NULL && strcmp(named[i].name, name) == 0) {
+            slot = i; /* re-registering a name replaces its bus */
+            break;
+        }
+        if (named[i].bus == NULL && slot < 0) {
+            slot = i;
+        }
+    }
+    if (slot < 0) {
+        return -1;
+    }
+    snprintf(named[slot].name, sizeof named[slot].name, "%s", name);
+    named[slot].bus = bus;
+    return 0;
+}
+
+can_err_t can_loopback_open_named(can_if_t *c, const char *name, char *err, int errlen)
+{
+    for (int i = 0; i < CANLB_MAX_NAMED; i++) {
+        if (named[i].bus != NULL && strcmp(named[i].name, name) == 0) {
+            can_err_t e = can_loopback_open(c, named[i].bus, name);
+            if (e != CAN_OK && err != NULL) {
+                snprintf(err, (size_t)errlen, "loopback:%s: %s", name, can_strerror(e));
+            }
+            return e;
+        }
+    }
+    if (err != NULL) {
+        snprintf(err, (size_t)errlen, "loopback:%s: no loopback bus registered under that name", name);
+    }
+    return CAN_E_NO_DEVICE;
 }

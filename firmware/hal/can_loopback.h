@@ -82,6 +82,15 @@ void can_loopback_set_drop(can_loopback_bus_t *bus, uint32_t ppm);
 void can_loopback_set_delay(can_loopback_bus_t *bus, int node, int64_t delay_us);
 /** Silences (or un-silences) sender node (0..31): its frames never arrive. */
 void can_loopback_silence(can_loopback_bus_t *bus, int node, bool silent);
+/** Sets endpoint c's error state (what can_get_state reports; the bus still carries its frames). */
+void can_loopback_set_state(can_if_t *c, can_state_t s);
+/**
+ * Registers bus under name (< 16 characters; the same name again replaces it) for can_open's
+ * "loopback:NAME". Returns 0, or -1 when the name is too long or the 4 slots are taken.
+ */
+int can_loopback_bus_register(can_loopback_bus_t *bus, const char *name);
+/** The registry's open function: an endpoint named name on the bus registered under name. */
+can_err_t can_loopback_open_named(can_if_t *c, const char *name, char *err, int errlen);
 /** Advances the virtual clock by us, running the hook at every event on the way. */
 void can_loopback_advance(can_loopback_bus_t *bus, int64_t us);
 

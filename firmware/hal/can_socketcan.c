@@ -1,6 +1,7 @@
 /* Linux SocketCAN raw backend of can.h. */
 #include <errno.h>
 #include <linux/can.h>
+#include <linux/can/error.h>
 #include <linux/can/raw.h>
 #include <net/if.h>
 #include <sys/select.h>
@@ -14,6 +15,46 @@
 
 #include "can.h"
 
+/* SocketCAN's private state in can_if_t.priv. */
+typedef struct {
+    int fd;            /* the raw socket, -1 when closed */
+    bool user_filters; /* the kernel refused CAN_RAW_FILTER (ENOPROTOOPT, e.g. under qemu-user): filter here */
+} sc_priv_t;
+_Static_assert(sizeof(sc_priv_t) <= CAN_IF_PRIV_BYTES, "SocketCAN state fits can_if_t.priv");
+
+static sc_priv_t *priv_of(can_if_t *c) { return (sc_priv_t *)(void *)c->priv; }
+
+bool can_socketcan_user_filters(const can_if_t *c)
+{
+    return c != NULL && ((const sc_priv_t *)(const void *)c->priv)->user_filters;
+}
+
+can_state_t can_socketcan_state_from_error(uint32_t can_id, const uint8_t data[8], can_state_t prev)
+{
+    if ((can_id & CAN_ERR_FLAG) == 0) {
+        return prev;
+    }
+    if (can_id & CAN_ERR_BUSOFF) {
+        return CAN_STATE_BUS_OFF;
+    }
+    if (can_id & CAN_ERR_RESTARTED) {
+        return CAN_STATE_ERROR_ACTIVE;
+    }
+    if (can_id & CAN_ERR_CRTL) {
+        uint8_t d = data[1];
+        if (d & (CAN_ERR_CRTL_RX_PASSIVE | CAN_ERR_CRTL_TX_PASSIVE)) {
+            return CAN_STATE_ERROR_PASSIVE;
+        }
+        if (d & (CAN_ERR_CRTL_RX_WARNING | CAN_ERR_CRTL_TX_WARNING)) {
+            return CAN_STATE_ERROR_WARNING;
+        }
+        if (d == CAN_ERR_CRTL_ACTIVE) {
+            return CAN_STATE_ERROR_ACTIVE;
+        }
+    }
+    return prev;
+}
+
 static can_err_t sc_send(can_if_t *c, const can_frame_t *f)
 {
     struct can_frame k;
@@ -21,7 +62,7 @@ static can_err_t sc_send(can_if_t *c, const can_frame_t *f)
     k.can_id = f->id & CAN_SFF_MASK;
     k.can_dlc = f->dlc;
     memcpy(k.data, f->data, f->dlc);
-    ssize_t w = write(c->fd, &k, sizeof k);
+    ssize_t w = write(priv_of(c)->fd, &k, sizeof k);
     if (w == (ssize_t)sizeof k) {
         return CAN_OK;
     }
@@ -54,8 +95,8 @@ static can_err_t sc_recv(can_if_t *c, can_frame_t *f, int64_t timeout_us)
         }
         fd_set rd;
         FD_ZERO(&rd);
-        FD_SET(c->fd, &rd);
-        int r = select(c->fd + 1, &rd, NULL, NULL, tvp);
+        FD_SET(priv_of(c)->fd, &rd);
+        int r = select(priv_of(c)->fd + 1, &rd, NULL, NULL, tvp);
         if (r < 0) {
             if (errno == EINTR) {
                 continue;
@@ -67,15 +108,19 @@ static can_err_t sc_recv(can_if_t *c, can_frame_t *f, int64_t timeout_us)
             return CAN_E_TIMEOUT;
         }
         struct can_frame k;
-        ssize_t n = read(c->fd, &k, sizeof k);
+        ssize_t n = read(priv_of(c)->fd, &k, sizeof k);
         if (n != (ssize_t)sizeof k) {
             c->sys_errno = errno;
             return CAN_E_IO;
         }
-        if ((k.can_id & (CAN_EFF_FLAG | CAN_RTR_FLAG | CAN_ERR_FLAG)) != 0 || k.can_dlc > 8) {
+        if (k.can_id & CAN_ERR_FLAG) {
+            c->state = can_socketcan_state_from_error(k.can_id, k.data, c->state);
+            continue; /* an error frame: the state, not data */
+        }
+        if ((k.can_id & (CAN_EFF_FLAG | CAN_RTR_FLAG)) != 0 || k.can_dlc > 8) {
             continue; /* not a classical data frame with a standard ID */
         }
-        if (c->user_filters && !can_filters_accept(c->filters, c->n_filters, k.can_id & CAN_SFF_MASK)) {
+        if (priv_of(c)->user_filters && !can_filters_accept(c->filters, c->n_filters, k.can_id & CAN_SFF_MASK)) {
             c->stats.rx_filtered++;
             continue; /* what the kernel filter would have dropped */
         }
@@ -99,12 +144,12 @@ static can_err_t sc_set_filters(can_if_t *c, const can_filter_t *flt, int n)
         k[0].can_mask = 0;
         n = 1;
     }
-    c->user_filters = false;
-    if (setsockopt(c->fd, SOL_CAN_RAW, CAN_RAW_FILTER, k, (socklen_t)(sizeof k[0] * (size_t)n)) != 0) {
+    priv_of(c)->user_filters = false;
+    if (setsockopt(priv_of(c)->fd, SOL_CAN_RAW, CAN_RAW_FILTER, k, (socklen_t)(sizeof k[0] * (size_t)n)) != 0) {
         if (errno == ENOPROTOOPT) {
             /* qemu-user (Debian's 7.2) does not emulate CAN_RAW_FILTER: apply the
              * same filters in sc_recv instead (the loopback backend's code) */
-            c->user_filters = true;
+            priv_of(c)->user_filters = true;
             return CAN_OK;
         }
         c->sys_errno = errno;
@@ -123,9 +168,9 @@ static void sc_wait_us(can_if_t *c, int64_t us)
 
 static void sc_close(can_if_t *c)
 {
-    if (c->fd >= 0) {
-        close(c->fd);
-        c->fd = -1;
+    if (priv_of(c)->fd >= 0) {
+        close(priv_of(c)->fd);
+        priv_of(c)->fd = -1;
     }
 }
 
@@ -134,7 +179,7 @@ static const can_ops_t sc_ops = {sc_send, sc_recv, sc_set_filters, sc_now_us, sc
 can_err_t can_socketcan_open(can_if_t *c, const char *ifname, char *err, int errlen)
 {
     memset(c, 0, sizeof *c);
-    c->fd = -1;
+    priv_of(c)->fd = -1;
     snprintf(c->name, sizeof c->name, "%s", ifname);
     int fd = socket(PF_CAN, SOCK_RAW, CAN_RAW);
     if (fd < 0) {
@@ -177,7 +222,10 @@ can_err_t can_socketcan_open(can_if_t *c, const char *ifname, char *err, int err
         close(fd);
         return CAN_E_IO;
     }
-    c->fd = fd;
+    /* error frames for the bus state (can_get_state): bus-off, controller state changes, restarts */
+    can_err_mask_t em = CAN_ERR_BUSOFF | CAN_ERR_CRTL | CAN_ERR_RESTARTED;
+    (void)setsockopt(fd, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &em, sizeof em); /* best effort: qemu-user may refuse */
+    priv_of(c)->fd = fd;
     c->ops = &sc_ops;
     return CAN_OK;
 }
@@ -185,12 +233,12 @@ can_err_t can_socketcan_open(can_if_t *c, const char *ifname, char *err, int err
 can_err_t can_socketcan_attach(can_if_t *c, int fd, const char *name)
 {
     memset(c, 0, sizeof *c);
-    c->fd = -1;
+    priv_of(c)->fd = -1;
     snprintf(c->name, sizeof c->name, "%s", name ? name : "fd");
     if (fd < 0) {
         return CAN_E_ARG;
     }
-    c->fd = fd;
+    priv_of(c)->fd = fd;
     c->ops = &sc_ops;
     return CAN_OK;
 }

@@ -1,5 +1,7 @@
 #include "wam_bus.h"
 
+#include "bus_config.h"
+
 #include <stdio.h>
 #include <string.h>
 

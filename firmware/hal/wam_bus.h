@@ -58,9 +58,12 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#include "bus_config.h"
 #include "can.h"
 #include "puck.h"
+
+/* the loaded bus configuration (firmware/config/bus_config.h, which wam_bus.c includes): by pointer
+ * only, so that this header needs nothing from firmware/config */
+typedef struct bus_config bus_config_t;
 
 typedef enum {
     WAM_BUS_OK = 0,

@@ -50,7 +50,7 @@ static void test_user_space_filters_when_the_option_is_refused(void **state)
     /* the host's filter: drop frames FROM the host (FROM field 0), as libbarrett does */
     can_filter_t f = {.id = 0, .mask = 0x3E0, .invert = true};
     assert_int_equal(can_set_filters(&c, &f, 1), CAN_OK);
-    assert_true(c.user_filters);
+    assert_true(can_socketcan_user_filters(&c));
     put(fd, 0x404, 0x30); /* host -> group 4: must be filtered */
     put(fd, 0x4A3, 0x01); /* puck 5 position reply: accepted */
     put(fd, 0x00A, 0x02); /* host -> safety: filtered */

@@ -1,8 +1,8 @@
-/* tests/app/test_can_inproc.c - the in-process CAN bus between threads (firmware/app/can_inproc.c). */
+/* tests/sim/test_can_inproc.c - the in-process CAN bus between threads (sim/main/can_inproc.c). */
 #include <pthread.h>
 #include <string.h>
 
-#include "can_inproc.h"
+#include "main/can_inproc.h"
 #include "test_support.h"
 
 static void test_frames_pass_between_endpoints(void **state)

@@ -76,7 +76,9 @@ uint64_t can_inproc_overflows(const can_inproc_bus_t *bus)
 
 static inproc_ep_t *ep_of(can_if_t *c)
 {
-    return (inproc_ep_t *)c->impl;
+    inproc_ep_t *e;
+    memcpy(&e, c->priv, sizeof e); /* the endpoint pointer is this backend's private state */
+    return e;
 }
 
 static can_inproc_bus_t *bus_of(can_if_t *c)
@@ -196,7 +198,7 @@ static void ip_close(can_if_t *c)
     ep_of(c)->open = false;
     ep_of(c)->batch = false;
     pthread_mutex_unlock(&b->mu);
-    c->impl = NULL;
+    memset(c->priv, 0, sizeof c->priv);
 }
 
 void can_inproc_set_batch(can_if_t *c, bool on)
@@ -231,8 +233,7 @@ can_err_t can_inproc_open(can_if_t *c, can_inproc_bus_t *bus, const char *name)
             e->head = 0;
             e->count = 0;
             c->ops = &inproc_ops;
-            c->impl = e;
-            c->fd = -1;
+            memcpy(c->priv, &e, sizeof e);
             snprintf(c->name, sizeof c->name, "%s", name ? name : "inproc");
             pthread_mutex_unlock(&bus->mu);
             return CAN_OK;

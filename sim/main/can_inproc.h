@@ -4,7 +4,8 @@
  * The loopback backend (can_loopback.h) runs on a virtual clock in one
  * thread; measuring the controller's real-time loop natively (this kernel
  * has no SocketCAN) needs the same frames between two threads in real time:
- * the controller's and the emulated robot's (armctl --can inproc). Every
+ * the controller's and the emulated robot's (armhil, the harness with the
+ * in-process robot; armctl --can inproc runs it). Every
  * endpoint has a bounded queue (CAN_INPROC_QUEUE_LEN frames; a full queue
  * drops and counts, like a socket's receive buffer), filters are applied on
  * receive, an endpoint never receives its own frames, and the clock is

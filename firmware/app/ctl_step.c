@@ -1,0 +1,286 @@
+#include "ctl_step.h"
+
+#include <math.h>
+#include <signal.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "ctl_goal.h"
+#include "scalar_conv.h"
+
+int ctl_init(ctl_t *c, const ctl_setup_t *S, can_if_t *can, char *err, size_t errlen)
+{
+    c->S = S;
+    if (app_ctl_init(&c->app, &S->model, &S->P, S->q0, err, errlen) != 0) {
+        return -1;
+    }
+    if (S->has_body) {
+        /* the humanoid: the pelvis drives follow the arm's motors on the bus (docs/humanoid.md §8) */
+        if (app_body_init(&c->body, &S->bp, &S->wb_body, &S->cons, S->cons_info.epsilon_m3, &S->scn, S->q0,
+                          S->scn.settle_s, err, errlen) != 0) {
+            return -1;
+        }
+    }
+    wam_bus_err_t be = wam_bus_init(&c->wb, can, &S->bus);
+    if (be != WAM_BUS_OK) {
+        snprintf(err, errlen, "wam_bus: %s: %s", wam_bus_strerror(be), c->wb.msg);
+        return -1;
+    }
+    snprintf(c->T.robot, sizeof c->T.robot, "%s", S->model.name);
+    rt_stats_init(&c->rs, (int64_t)llround(1e9 / S->P.rate_hz));
+    if (c->trace_decim < 1) {
+        c->trace_decim = 1;
+    }
+    c->miss_start = -1;
+    c->t_done = -1;
+    c->t_fault = -1;
+    c->status = CTL_RUN_COMPLETED;
+    return 0;
+}
+
+/* Faults to LCM and the log (and stderr unless quiet or !print). */
+static void drain_faults(ctl_t *c, bool print)
+{
+    app_ctl_t *a = &c->app;
+    for (int k = 0; k < a->faults_n; k++) {
+        ctl_telem_fault(&c->T, a, &a->faults[k]);
+        ctl_fault_log_add(&c->flog, a, &a->faults[k]);
+        if (print && !c->quiet) {
+            fprintf(stderr, "armctl: [%s] %s\n", app_fault_name(a->faults[k].code), a->faults[k].text);
+        }
+    }
+    a->faults_n = 0;
+}
+
+int ctl_startup(ctl_t *c)
+{
+    app_ctl_t *a = &c->app;
+    char err[512];
+    real_t home_all[PUCK_MAX_MOTORS];
+    memcpy(home_all, c->S->home_all, sizeof home_all);
+    if (c->S->has_body) {
+        app_body_home_mount(&c->body, home_all + c->S->model.n_joints);
+    }
+    int rc = 0;
+    wam_bus_err_t be = wam_bus_startup(&c->wb, home_all);
+    if (be != WAM_BUS_OK) {
+        snprintf(err, sizeof err, "start-up failed: %s: %s", wam_bus_strerror(be), c->wb.msg);
+        app_ctl_event(a, SUP_EV_STARTUP_FAILED, APP_FAULT_STARTUP, err);
+        fprintf(stderr, "armctl: %s\n", err);
+        rc = -1;
+    } else {
+        app_ctl_event(a, SUP_EV_STARTUP_OK, APP_FAULT_NONE, "start-up sequence complete, pucks idle");
+        if (!c->quiet) {
+            fprintf(stderr, "armctl: start-up done (%s, %d pucks); waiting for the safety module's activate\n",
+                    c->transport ? c->transport : c->wb.can->name, c->wb.n);
+        }
+        be = wam_bus_wait_active(&c->wb);
+        if (be != WAM_BUS_OK) {
+            snprintf(err, sizeof err, "safety module never became active: %s: %s", wam_bus_strerror(be), c->wb.msg);
+            app_ctl_event(a, SUP_EV_FAULT, APP_FAULT_STARTUP, err);
+            fprintf(stderr, "armctl: %s\n", err);
+            rc = -1;
+        } else {
+            app_ctl_event(a, SUP_EV_ENABLE, APP_FAULT_NONE,
+                          "safety module active (pendant activate): holding with gravity compensation");
+        }
+    }
+    if (rc != 0) {
+        c->status = CTL_RUN_STARTUP_FAILED;
+    }
+    drain_faults(c, false);
+    return rc;
+}
+
+void ctl_source_text(const char *source, char *out, size_t len) { ctl_escape_text(source, out, len); }
+
+/* Operator commands and goals from LCM (validated by lcm_link), at most 8 a cycle. */
+static void intake_lcm(ctl_t *c)
+{
+    app_ctl_t *a = &c->app;
+    lcm_link_rx_msg_t msg;
+    for (int k = 0; k < 8 && lcm_link_rx_pop(c->T.link, &msg); k++) {
+        char why[APP_REASON_LEN];
+        if (msg.channel == LCM_CH_OPERATOR_CMD) {
+            char src[sizeof msg.u.op.source * 4];
+            ctl_source_text(msg.u.op.source, src, sizeof src);
+            app_ctl_command(a, (app_cmd_t)msg.u.op.command, src);
+        } else if (msg.channel == LCM_CH_GOAL) {
+            bool refused;
+            ctl_goal_handle(&c->T, a, &c->flog, &msg.u.goal, &refused);
+        } else if (msg.channel == LCM_CH_PELVIS_CMD) {
+            /* valid (lcm_link checked it) but not acted on: say so, never drop it silently */
+            snprintf(why, sizeof why, "pelvis command %d refused: %s", (int)msg.u.pelvis.command_id,
+                     c->S->has_body ? "the scenario's whole-body sequence drives the pelvis (no LCM pelvis commands)"
+                                    : "this robot has no pelvis");
+            app_ctl_refuse(a, why);
+        } else if (msg.channel == LCM_CH_SCENE) {
+            snprintf(why, sizeof why, "scene %d refused: obstacles over LCM are not used by this controller",
+                     (int)msg.u.scene.scene_id);
+            app_ctl_refuse(a, why);
+        }
+    }
+}
+
+/* The scenario's goals, once the arm has settled; then controller-side fault injection. */
+static void intake_scenario(ctl_t *c)
+{
+    app_ctl_t *a = &c->app;
+    const scenario_t *scn = &c->S->scn;
+    if (c->S->have_scn && c->n_sched < scn->n_goals && a->sup.state == SUP_HOLD && a->t_s >= scn->settle_s) {
+        for (; c->n_sched < scn->n_goals; c->n_sched++) {
+            app_goal_t g;
+            char why[APP_REASON_LEN];
+            ctl_goal_from_scenario(&scn->goal[c->n_sched], c->n_sched + 1, &g);
+            if (app_ctl_submit_goal(a, &g, why, sizeof why) != 0) {
+                if (!c->quiet) {
+                    fprintf(stderr, "armctl: %s\n", why);
+                }
+                ctl_telem_traj(&c->T, a, ARMLCM_TRAJECTORY_STATUS_T_STATE_REJECTED, g.goal_id, why);
+            }
+        }
+    }
+    int64_t this_cycle = c->this_cycle;
+    if (c->cf.start_cycle >= 0 && this_cycle == c->cf.start_cycle && c->cf.any_ctl_key) {
+        c->seen.inject_cycle = this_cycle;
+        if (c->cf.estop) {
+            (void)app_ctl_command(a, APP_CMD_ESTOP, "fault-injection");
+        }
+        if (c->cf.goal != CTL_FI_GOAL_NONE) {
+            armlcm_cartesian_goal_t bg;
+            bool refused;
+            ctl_fault_bad_goal(c->cf.goal, a->tool_p, r_to_double(a->m->joint[0].q_max_rad), &bg);
+            ctl_goal_handle(&c->T, a, &c->flog, &bg, &refused);
+            if (refused) {
+                c->seen.refused_goal_cycle = this_cycle;
+            }
+        }
+    }
+}
+
+/* read -> estimate -> control -> send */
+static void control(ctl_t *c)
+{
+    app_ctl_t *a = &c->app;
+    wam_bus_t *wb = &c->wb;
+    int n = c->S->model.n_joints;
+    (void)wam_bus_request_positions(wb);
+    real_t q[PUCK_MAX_MOTORS];
+    wam_link_status_t ls = wam_bus_collect_positions(wb, q);
+    /* the safety module's broadcast (E-stop, its torque/velocity/heartbeat fault): acted on in this cycle */
+    if (wb->safety.seq != c->safety_seq) {
+        c->safety_seq = wb->safety.seq;
+        char st[APP_REASON_LEN];
+        app_ctl_set_safety(a, (app_safety_t)wam_bus_safety(wb, st, sizeof st), st);
+    }
+    app_cycle_out_t out;
+    app_ctl_cycle(a, q, ls != WAM_LINK_FAULT, &out);
+    real_t tau_all[PUCK_MAX_MOTORS];
+    memcpy(tau_all, out.tau_nm, sizeof(real_t) * (size_t)n);
+    if (c->S->has_body) {
+        app_body_cycle(&c->body, a, q + n, 1.0 / c->S->P.rate_hz, tau_all + n);
+    }
+    if (out.pucks_idle && a->sup.state != SUP_IDLE && a->sup.state != SUP_INIT && !c->held) {
+        (void)wam_bus_safe_hold(wb);
+        c->held = true;
+        c->seen.safe_cycle = (int64_t)a->cycle;
+    }
+    if (ls != WAM_LINK_OK) {
+        if (c->miss_start < 0) {
+            c->miss_start = (int64_t)a->cycle;
+        }
+    } else {
+        c->miss_start = -1;
+    }
+    if (c->seen.first_fault_cycle < 0 && (a->sup.state == SUP_FAULT || a->sup.state == SUP_ESTOP)) {
+        c->seen.first_fault_cycle = (int64_t)a->cycle;
+        c->seen.first_fault_state = (int)a->sup.state;
+        c->seen.link_first_miss_cycle = c->miss_start;
+    }
+    (void)wam_bus_send_torques(wb, tau_all);
+    if (c->cf.kill && c->this_cycle == c->cf.start_cycle) {
+        fprintf(stderr, "armctl: fault injection: killing myself (SIGKILL) after cycle %lld\n", (long long)c->this_cycle);
+        fflush(stderr);
+        raise(SIGKILL);
+    }
+}
+
+/* Faults, transitions, status, joint state, trace (never blocks: full queues drop and count). */
+static void telemetry(ctl_t *c)
+{
+    app_ctl_t *a = &c->app;
+    drain_faults(c, true);
+    bool force_status = a->trans_n > 0;
+    for (int k = 0; k < a->trans_n; k++) {
+        if (!c->quiet) {
+            fprintf(stderr, "armctl: t=%.3f s %s -> %s (%s): %s\n", a->t_s, supervisor_state_name(a->trans[k].t.from),
+                    supervisor_state_name(a->trans[k].t.to), supervisor_event_name(a->trans[k].t.event),
+                    a->trans[k].reason);
+        }
+        if (a->trans[k].t.event == SUP_EV_GOAL_DONE) {
+            ctl_telem_traj(&c->T, a, ARMLCM_TRAJECTORY_STATUS_T_STATE_DONE, a->goal.goal_id, "");
+        }
+    }
+    a->trans_n = 0;
+    if (force_status || lcm_link_status_due(c->T.link, (int64_t)a->cycle)) {
+        ctl_telem_status(&c->T, a, &c->rs, &c->wb, c->bus_load ? c->bus_load() : 0.0);
+        if (a->moving) {
+            ctl_telem_traj(&c->T, a, ARMLCM_TRAJECTORY_STATUS_T_STATE_RUNNING, a->goal.goal_id, "");
+        }
+    }
+    if (lcm_link_joint_state_due(c->T.link, (int64_t)a->cycle)) {
+        ctl_telem_joint_state(&c->T, a);
+    }
+    if (c->tr.data && a->cycle % (uint32_t)c->trace_decim == 0) {
+        ctl_trace_add(&c->tr, a);
+    }
+}
+
+/* True when the run is over. */
+static bool run_over(ctl_t *c)
+{
+    const app_ctl_t *a = &c->app;
+    const ctl_setup_t *S = c->S;
+    if (a->t_s >= S->max_s) {
+        c->status = S->have_scn ? CTL_RUN_TIMEOUT : CTL_RUN_COMPLETED;
+        return true;
+    }
+    if (!S->have_scn) {
+        return false;
+    }
+    if (c->n_sched == S->scn.n_goals && (!S->has_body || app_body_done(&c->body)) && app_ctl_idle_motion(a) &&
+        a->sup.state == SUP_HOLD) {
+        if (c->t_done < 0) {
+            c->t_done = a->t_s;
+        }
+        if (a->t_s - c->t_done >= S->scn.tail_s) {
+            c->status = CTL_RUN_COMPLETED;
+            return true;
+        }
+    }
+    if (a->sup.state == SUP_FAULT || a->sup.state == SUP_ESTOP) {
+        if (c->t_fault < 0) {
+            c->t_fault = a->t_s;
+        }
+        /* a dead link answers nothing: 50 ms of waiting for it is enough (each cycle waits the
+         * reply timeout, up to 1 s in lockstep) */
+        if (a->t_s - c->t_fault >= (c->wb.status == WAM_LINK_FAULT ? 0.05 : 0.5)) {
+            c->status = CTL_RUN_FAULT;
+            return true;
+        }
+    }
+    return false;
+}
+
+bool ctl_step(ctl_t *c)
+{
+    c->this_cycle = (int64_t)c->app.cycle + 1;
+    intake_lcm(c);
+    intake_scenario(c);
+    control(c);
+    if (c->on_sent != NULL) {
+        c->on_sent(c->on_sent_user);
+    }
+    telemetry(c);
+    return run_over(c);
+}
