@@ -52,6 +52,10 @@ PROG_LDLIBS_armsim = $(SIM_LDLIBS) -linih $(LCM_LDLIBS)
 TEST_BUILD_EXTRA += $(BUILD)/asan/bin/armhil $(BUILD)/bin/armhil
 faults: $(BUILD)/asan/bin/armhil $(BUILD)/bin/armhil
 
+# armctl-interrupt: SIGTERM / SIGINT mid-motion end the run with a report saying so and exit 128 + signal
+TEST_LABELS += armctl-interrupt
+TEST_CMD_armctl-interrupt := BUILD=$(BUILD) tests/app/armctl_interrupt.sh
+
 # armctl-deps: the controller binary carries no simulator and no ODE (nm: no sim_/dWorld/pucks_ symbols;
 # ldd: no libode), host and (after make cross) aarch64
 TEST_LABELS += armctl-deps
