@@ -131,6 +131,7 @@ static void test_help_lists_every_option(void **state)
         const char *p = strstr(out, pat);
         if (p == NULL) {
             fail_msg("--help does not list %s", names[i]);
+            return;
         }
         /* a description after the option's column */
         const char *eol = strchr(p + 1, '\n');
