@@ -8,7 +8,7 @@
 DEPS_PKGS += qemu-system-x86 linux-image-amd64 busybox-static can-utils cpio iproute2
 
 LIBS += armhal armpucks
-LIB_SRCS_armhal := firmware/hal/can.c firmware/hal/can_socketcan.c firmware/hal/can_loopback.c firmware/hal/wam_bus.c \
+LIB_SRCS_armhal := firmware/hal/can.c firmware/hal/can_registry.c firmware/hal/can_socketcan.c firmware/hal/can_loopback.c firmware/hal/wam_bus.c \
 	firmware/hal/rt.c
 LIB_SRCS_armpucks := sim/pucks.c sim/safety_module.c
 
