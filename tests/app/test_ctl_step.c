@@ -241,6 +241,30 @@ static void test_step_run_ends_and_report(void **state)
     rig_free(r);
 }
 
+/* An operator E-stop over LCM whose source carries control bytes: acted on in the next step, and the
+ * source reaches the controller's reason text (log, ARM_STATUS, report) escaped. */
+static void test_step_operator_source_escaped(void **state)
+{
+    (void)state;
+    step_rig_t *r = rig_new(10.0);
+    ctl_t *c = &r->c;
+    (void)rig_step(r);
+    armlcm_operator_command_t op = {.utime = 1, .seq = 1, .command = ARMLCM_OPERATOR_COMMAND_T_CMD_ESTOP,
+                                    .source = "evil\x1b[2J\n"};
+    uint8_t buf[256];
+    int len = armlcm_operator_command_t_encode(buf, 0, sizeof buf, &op);
+    assert_true(len > 0);
+    assert_int_equal(lcm_link_inject(c->T.link, "ARM_OPERATOR_CMD", buf, len), AW_OK);
+    (void)rig_step(r);
+    assert_int_equal(c->app.sup.state, SUP_ESTOP);
+    assert_non_null(strstr(c->app.state_reason, "operator estop from evil\\x1B[2J\\x0A"));
+    assert_non_null(strstr(c->T.st.state_reason, "evil\\x1B[2J\\x0A"));
+    for (const char *p = c->app.state_reason; *p; p++) {
+        assert_true((unsigned char)*p >= 0x20);
+    }
+    rig_free(r);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -248,6 +272,7 @@ int main(void)
         cmocka_unit_test(test_step_silent_puck_faults_safe),
         cmocka_unit_test(test_step_bus_state_in_telemetry),
         cmocka_unit_test(test_step_run_ends_and_report),
+        cmocka_unit_test(test_step_operator_source_escaped),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
