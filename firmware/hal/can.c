@@ -19,8 +19,25 @@ const char *can_strerror(can_err_t e)
         return "invalid CAN frame, filter or endpoint";
     case CAN_E_FULL:
         return "CAN transmit queue full";
+    case CAN_E_NO_BACKEND:
+        return "no CAN backend of that name in this program";
     }
     return "unknown CAN error";
+}
+
+const char *can_state_name(can_state_t s)
+{
+    switch (s) {
+    case CAN_STATE_ERROR_ACTIVE:
+        return "error-active";
+    case CAN_STATE_ERROR_WARNING:
+        return "error-warning";
+    case CAN_STATE_ERROR_PASSIVE:
+        return "error-passive";
+    case CAN_STATE_BUS_OFF:
+        return "bus-off";
+    }
+    return "unknown";
 }
 
 bool can_frame_valid(const can_frame_t *f)
@@ -95,6 +112,13 @@ void can_wait_us(can_if_t *c, int64_t us)
 }
 
 can_stats_t can_get_stats(const can_if_t *c) { return c->stats; }
+
+can_state_t can_get_state(const can_if_t *c)
+{
+    return c != NULL && c->ops != NULL ? c->state : CAN_STATE_ERROR_ACTIVE;
+}
+
+int can_sys_errno(const can_if_t *c) { return c != NULL ? c->sys_errno : 0; }
 
 void can_close(can_if_t *c)
 {
