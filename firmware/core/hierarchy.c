@@ -146,6 +146,22 @@ static void eval_candidate(const strategy_ctx_t *ctx, real_t rate, bool lookahea
     c->has_lookahead = true;
 }
 
+bool hierarchy_candidates(const strategy_ctx_t *ctx, real_t lo, real_t hi, int nc, bool lookahead,
+                          strategy_candidate_t *cand, int *kin_passes)
+{
+    real_t step = r_div(r_sub(hi, lo), r_from_int(nc - 1));
+    bool any_ok = false;
+    *kin_passes = 0;
+    for (int j = 0; j < nc; j++) {
+        eval_candidate(ctx, r_mac(step, r_from_int(j), lo), lookahead, &cand[j]);
+        if (lookahead) {
+            (*kin_passes)++;
+        }
+        any_ok = any_ok || cand[j].ok;
+    }
+    return any_ok;
+}
+
 /* A large cost for failed candidates (dimensionless; costs stay far below it). */
 #define HIER_COST_FAIL R(1000.0)
 
@@ -375,15 +391,10 @@ hierarchy_error_t hierarchy_select(const strategy_ctx_t *ctx, hierarchy_state_t 
     }
     real_t step = r_div(r_sub(hi, lo), r_from_int(nc - 1));
     strategy_candidate_t cand[REDUNDANCY_MAX_CANDIDATES];
-    bool any_ok = false;
-    for (int j = 0; j < nc; j++) {
-        eval_candidate(ctx, r_mac(step, r_from_int(j), lo), need_lookahead, &cand[j]);
-        out->solves++;
-        if (need_lookahead) {
-            out->kinematics_passes++;
-        }
-        any_ok = any_ok || cand[j].ok;
-    }
+    int passes = 0;
+    bool any_ok = hierarchy_candidates(ctx, lo, hi, nc, need_lookahead, cand, &passes);
+    out->solves += nc;
+    out->kinematics_passes += passes;
     if (!any_ok) {
         out->theta_rate_rad_s = r_clamp(R_ZERO, lo, hi);
         return HIER_ERR_NO_CANDIDATE;

@@ -112,6 +112,17 @@ real_t hierarchy_region_distance(const region_t *r, vec3_t p, vec3_t shoulder);
  */
 hierarchy_error_t hierarchy_select(const strategy_ctx_t *ctx, hierarchy_state_t *st, hierarchy_result_t *out);
 
+/**
+ * The candidate search's evaluations (used by hierarchy_select, public for
+ * the benchmark's breakdown): nc (3..REDUNDANCY_MAX_CANDIDATES) evenly spaced
+ * rates lo..hi (rad/s) of the fixed joint, each with its joint velocity, its
+ * look-ahead configuration q + q̇·T_h and, when lookahead is true, |det J_sq|
+ * and the potential energy there. *kin_passes = the kinematics passes spent.
+ * Returns true when at least one candidate's square solve succeeded.
+ */
+bool hierarchy_candidates(const strategy_ctx_t *ctx, real_t lo, real_t hi, int nc, bool lookahead,
+                          strategy_candidate_t *cand, int *kin_passes);
+
 /** A short name of a rule ("free", "fcc_torque", ...). */
 const char *hierarchy_rule_name(hierarchy_rule_t r);
 

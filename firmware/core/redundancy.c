@@ -149,13 +149,6 @@ static void measure_fallback(const kin_state_t *ks, int task_dim, int k, sing_me
     ms->det_square = R_ZERO;
 }
 
-typedef struct {
-    real_t alpha;      /* scale of the task part */
-    real_t self_scale; /* scale of the self-motion (1 unless it alone breaks a limit) */
-    int joint;
-    redundancy_limit_t reason;
-    bool accel_violation;
-} scale_t;
 
 /* Intersects [*lo, *hi] with the α-interval where c + α·b lies in [xlo, xhi];
  * returns false when no α can satisfy it (|b| tiny and c outside). */
@@ -191,10 +184,10 @@ static void velocity_bounds(const chain_joint_t *jt, const redundancy_params_t *
  * the self-motion alone breaks a velocity/position bound, α = 0 and the
  * self-motion is scaled down instead.
  */
-static scale_t path_scale(const chain_model_t *m, const redundancy_params_t *p, const real_t *q, const real_t *c,
+redundancy_scale_t redundancy_path_scale(const chain_model_t *m, const redundancy_params_t *p, const real_t *q, const real_t *c,
                           const real_t *b, const real_t *qd_prev)
 {
-    scale_t s = {R_ONE, R_ONE, 0, RED_LIMIT_NONE, false};
+    redundancy_scale_t s = {R_ONE, R_ONE, 0, RED_LIMIT_NONE, false};
     real_t lo = R_ZERO;
     real_t hi = R_ONE;
     bool feasible = true;
@@ -404,7 +397,7 @@ redundancy_error_t redundancy_step(const chain_model_t *m, const redundancy_para
         return finish(RED_ERR_SINGULAR, st, p, tm);
     }
     tm->hier.solves += 2;
-    scale_t sc = path_scale(m, p, st->q_cmd, c, b, st->qd_cmd);
+    redundancy_scale_t sc = redundancy_path_scale(m, p, st->q_cmd, c, b, st->qd_cmd);
     tm->path_scale = sc.alpha;
     tm->scale_joint = sc.joint;
     tm->scale_reason = sc.reason;

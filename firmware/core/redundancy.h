@@ -99,6 +99,24 @@ typedef struct {
     real_t rot_error_rad;
 } redundancy_telemetry_t;
 
+/** The path scaling's result (see the top of this file). */
+typedef struct {
+    real_t alpha;      /* scale of the task part, [0, 1] */
+    real_t self_scale; /* scale of the self-motion (1 unless it alone breaks a limit) */
+    int joint;         /* 1-based joint that set alpha (0 = none) */
+    redundancy_limit_t reason;
+    bool accel_violation;
+} redundancy_scale_t;
+
+/**
+ * The limits as path scaling (used by redundancy_step; public for the
+ * benchmark's breakdown): for q̇ = c + α·b at joint positions q (rad), the
+ * self-motion c and the task part b (rad/s) and the last command qd_prev
+ * (rad/s), the α and self-motion scale described at the top of this file.
+ */
+redundancy_scale_t redundancy_path_scale(const chain_model_t *m, const redundancy_params_t *p, const real_t *q,
+                                         const real_t *c, const real_t *b, const real_t *qd_prev);
+
 /** Checks params against the model (joint counts, ranges, positive gains). RED_OK or RED_ERR_BAD_INPUT. */
 redundancy_error_t redundancy_params_check(const chain_model_t *m, const redundancy_params_t *p);
 

@@ -12,8 +12,14 @@
  * of the per-call block averages, in ns. Operations of the core: FK (tool
  * pose), Jacobian (kinematics_compute: every frame + 6×7 J), square solve
  * (J given, k = 3), velocity solve (FK + J + square solve), measure +
- * classification (J given), full step (FK + J + square solve + measures +
- * classification). KDL: JntToCart, JntToJac, CartToJnt of _pinv, _wdls,
+ * classification (J given), kinematics + measures (FK + J + square solve +
+ * measures + classification), and the full step: one whole redundancy_step
+ * as armctl runs it on a pose line (default.ini: rule hierarchy, every
+ * strategy with a membership weighted, look-ahead on; see make_fixture),
+ * with its parts timed alone on the same configurations: the hierarchy's
+ * search (hierarchy_select), the candidates' look-ahead
+ * (hierarchy_candidates) and the limits (redundancy_path_scale). Both sets
+ * are run. KDL: JntToCart, JntToJac, CartToJnt of _pinv, _wdls,
  * _pinv_givens (each includes its own Jacobian). Prints a table and writes a
  * flat JSON fragment for `make bench` (keys: see write_json).
  */
@@ -24,7 +30,10 @@
 #include <time.h>
 
 #include "bench_kin.h"
+#include "controller_config.h"
+#include "hierarchy.h"
 #include "kinematics.h"
+#include "redundancy.h"
 #include "robot_config.h"
 #include "scalar_conv.h"
 #include "singularity.h"
@@ -34,9 +43,12 @@
 #define PASSES 3
 #define DEFAULT_CONFIGS 20000
 
-enum { OP_FK, OP_JAC, OP_SQ, OP_VEL, OP_MEAS, OP_FULL, N_CORE_OPS };
-static const char *const core_names[N_CORE_OPS] = {"fk", "jacobian", "square_solve", "velocity_solve",
-                                                   "measure_classify", "full_step"};
+enum { OP_FK, OP_JAC, OP_SQ, OP_VEL, OP_MEAS, OP_KINMEAS, N_KIN_OPS };
+/* the whole redundancy cycle and its parts (per configuration: a step fixture, see make_fixture) */
+enum { OP_STEP = N_KIN_OPS, OP_STEP_SEARCH, OP_STEP_LOOKAHEAD, OP_STEP_LIMITS, N_CORE_OPS };
+static const char *const core_names[N_CORE_OPS] = {
+    "fk", "jacobian", "square_solve", "velocity_solve", "measure_classify", "kin_measures",
+    "full_step (redundancy_step)", "  search (hierarchy_select)", "  look-ahead (candidates)", "  limits (path scaling)"};
 
 static double now_ns(void)
 {
@@ -54,6 +66,133 @@ static int cmp_double(const void *a, const void *b)
 static volatile double sink;
 
 static const double twist[6] = {0.05, -0.02, 0.03, 0.1, -0.2, 0.05};
+
+/*
+ * One configuration of the walk as armctl's controller meets it on a pose
+ * line: config/controllers/default.ini (rule hierarchy, fuzzy bands: every
+ * strategy that has a membership weighted, IEO's look-ahead on), closed
+ * loop with q_meas = the configuration, a line through the tool point at
+ * 0.5 m/s (cruise, the paper's direction, orientation held) sampled where it
+ * passes the tool point, and the previous command the task velocity of that
+ * line (a servo in steady motion). The parts (search, look-ahead, limits)
+ * are timed on the same configurations with their inputs prepared here.
+ */
+typedef struct {
+    traj_t traj;
+    redundancy_state_t st;   /* the state before the step */
+    sq_factor_t sq;
+    sing_measures_t ms;
+    real_t v[6];
+    real_t lo, hi;           /* the hierarchy's rate window */
+    real_t b[7], c[7];       /* task part and self-motion for the path scaling */
+    bool need_lookahead;
+} step_fixture_t;
+
+static redundancy_params_t g_params;
+static int g_step_errors;
+
+static void make_fixture(const chain_model_t *m, const real_t *q, const kin_state_t *ks, step_fixture_t *fx)
+{
+    const redundancy_params_t *p = &g_params;
+    static const double dir[3] = {-0.53, -0.05, -0.58};
+    double dn = sqrt(dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2]);
+    vec3_t u = vec3_make(dir[0] / dn, dir[1] / dn, dir[2] / dn);
+    frame_t a = {ks->tool.R, vec3_zero()};
+    frame_t b = {ks->tool.R, vec3_scale(u, R(0.5))};
+    real_t tau = R(0.65); /* 0.2 m along, at 0.5 m/s cruise (1 m/s² ramp) */
+    traj_sample_t smp;
+    (void)traj_line(&fx->traj, &a, &b, R(0.5), R(1.0), R(1.0), R(2.0), false);
+    (void)traj_sample(&fx->traj, tau, &smp);
+    vec3_t shift = vec3_sub(ks->tool.p, smp.pose.p);
+    a.p = vec3_add(a.p, shift);
+    b.p = vec3_add(b.p, shift);
+    (void)traj_line(&fx->traj, &a, &b, R(0.5), R(1.0), R(1.0), R(2.0), false);
+    (void)traj_sample(&fx->traj, tau, &smp);
+    for (int r = 0; r < 3; r++) {
+        fx->v[r] = r_add(smp.v_m_s.x[r], r_mul(p->gain_pos_1_s, r_sub(smp.pose.p.x[r], ks->tool.p.x[r])));
+        fx->v[r + 3] = smp.w_rad_s.x[r];
+    }
+    redundancy_reset(&fx->st, m, q);
+    fx->st.path_time_s = tau;
+    (void)square_jacobian_factor(&ks->J, 6, p->fixed_joint, p->det_min, &fx->sq);
+    (void)square_jacobian_solve_factored(&fx->sq, R_ZERO, fx->v, fx->st.qd_cmd);
+    if (singularity_measure(m, ks, p->fixed_joint, &fx->ms) != SING_OK) {
+        memset(&fx->ms, 0, sizeof fx->ms);
+    }
+    /* one step on a copy gives the window and the split the step uses */
+    redundancy_state_t st = fx->st;
+    redundancy_input_t in = {q, NULL, NULL, 0};
+    redundancy_setpoint_t sp;
+    redundancy_telemetry_t tm;
+    if (redundancy_step(m, p, &fx->traj, &st, &in, &sp, &tm) != RED_OK) {
+        g_step_errors++;
+    }
+    fx->lo = tm.hier.window_lo_rad_s;
+    fx->hi = tm.hier.window_hi_rad_s;
+    fx->need_lookahead = tm.hier.kinematics_passes >= p->candidates;
+    real_t zero6[6] = {R_ZERO, R_ZERO, R_ZERO, R_ZERO, R_ZERO, R_ZERO};
+    (void)square_jacobian_solve_factored(&fx->sq, R_ZERO, fx->v, fx->b);
+    (void)square_jacobian_solve_factored(&fx->sq, tm.hier.theta_rate_rad_s, zero6, fx->c);
+}
+
+static void fill_ctx(const chain_model_t *m, const real_t *q, const kin_state_t *ks, const step_fixture_t *fx,
+                     strategy_ctx_t *ctx)
+{
+    memset(ctx, 0, sizeof *ctx);
+    ctx->model = m;
+    ctx->params = &g_params;
+    ctx->n = 7;
+    ctx->k = g_params.fixed_joint;
+    ctx->ks = ks;
+    ctx->sq = &fx->sq;
+    ctx->sing = &fx->ms;
+    ctx->v = fx->v;
+    ctx->q = q;
+    ctx->qd_prev = fx->st.qd_cmd;
+    ctx->t_s = R_ZERO;
+    ctx->dt_s = g_params.period_s;
+    ctx->lookahead_s = g_params.lookahead_s;
+}
+
+static void step_op(int op, const chain_model_t *m, const real_t *q, const kin_state_t *ks, const step_fixture_t *fx)
+{
+    switch (op) {
+    case OP_STEP: {
+        redundancy_state_t st = fx->st;
+        redundancy_input_t in = {q, NULL, NULL, 0};
+        redundancy_setpoint_t sp;
+        redundancy_telemetry_t tm;
+        (void)redundancy_step(m, &g_params, &fx->traj, &st, &in, &sp, &tm);
+        sink = sp.qd[0];
+        break;
+    }
+    case OP_STEP_SEARCH: {
+        strategy_ctx_t ctx;
+        fill_ctx(m, q, ks, fx, &ctx);
+        hierarchy_state_t hs = fx->st.hier;
+        hierarchy_result_t res;
+        (void)hierarchy_select(&ctx, &hs, &res);
+        sink = res.theta_rate_rad_s;
+        break;
+    }
+    case OP_STEP_LOOKAHEAD: {
+        strategy_ctx_t ctx;
+        fill_ctx(m, q, ks, fx, &ctx);
+        strategy_candidate_t cand[REDUNDANCY_MAX_CANDIDATES];
+        int passes;
+        (void)hierarchy_candidates(&ctx, fx->lo, fx->hi, g_params.candidates, fx->need_lookahead, cand, &passes);
+        sink = cand[0].det_h;
+        break;
+    }
+    case OP_STEP_LIMITS: {
+        redundancy_scale_t sc = redundancy_path_scale(m, &g_params, q, fx->c, fx->b, fx->st.qd_cmd);
+        sink = sc.alpha;
+        break;
+    }
+    default:
+        break;
+    }
+}
 
 /* One call of a core operation on configuration q (ks_pre: its precomputed kinematics). */
 static void core_op(int op, const chain_model_t *m, const real_t *q, const kin_state_t *ks_pre)
@@ -91,7 +230,7 @@ static void core_op(int op, const chain_model_t *m, const real_t *q, const kin_s
         singularity_measure(m, ks_pre, 3, &ms);
         sink = (double)singularity_classify(&ms, &th) + ms.manipulability;
         break;
-    case OP_FULL:
+    case OP_KINMEAS:
         kinematics_compute(m, q, KIN_REF_TOOL, &ks);
         square_jacobian_solve(&ks.J, 6, 3, R_ZERO, v, SQ_DET_MIN_DEFAULT, qd, &det);
         singularity_measure(m, &ks, 3, &ms);
@@ -102,15 +241,19 @@ static void core_op(int op, const chain_model_t *m, const real_t *q, const kin_s
     }
 }
 
-static double time_core(int op, const chain_model_t *m, const real_t *q, const kin_state_t *ks, int nconf,
-                        double *scratch)
+static double time_core(int op, const chain_model_t *m, const real_t *q, const kin_state_t *ks,
+                        const step_fixture_t *fx, int nconf, double *scratch)
 {
     int nb = 0;
     for (int p = 0; p < PASSES; p++) {
         for (int c0 = 0; c0 + BLOCK <= nconf; c0 += BLOCK) {
             double t0 = now_ns();
             for (int c = c0; c < c0 + BLOCK; c++) {
-                core_op(op, m, q + (size_t)c * 7, ks + c);
+                if (op >= N_KIN_OPS) {
+                    step_op(op, m, q + (size_t)c * 7, ks + c, fx + c);
+                } else {
+                    core_op(op, m, q + (size_t)c * 7, ks + c);
+                }
             }
             scratch[nb++] = (now_ns() - t0) / BLOCK;
         }
@@ -122,6 +265,7 @@ static double time_core(int op, const chain_model_t *m, const real_t *q, const k
 typedef struct {
     double core[N_CORE_OPS];
     double kdl[BK_KDL_N_OPS];
+    int step_errors; /* configurations where redundancy_step did not return RED_OK (safe stop) */
 } figures_t;
 
 static void run_set(const chain_model_t *m, const double *qd, int nconf, figures_t *f)
@@ -129,7 +273,8 @@ static void run_set(const chain_model_t *m, const double *qd, int nconf, figures
     real_t *q = malloc(sizeof(real_t) * 7 * (size_t)nconf);
     kin_state_t *ks = malloc(sizeof(kin_state_t) * (size_t)nconf);
     double *scratch = malloc(sizeof(double) * (size_t)(nconf / BLOCK + 1) * PASSES);
-    if (!q || !ks || !scratch) {
+    step_fixture_t *fx = malloc(sizeof(step_fixture_t) * (size_t)nconf);
+    if (!q || !ks || !scratch || !fx) {
         fprintf(stderr, "bench_kin: out of memory\n");
         exit(1);
     }
@@ -139,8 +284,13 @@ static void run_set(const chain_model_t *m, const double *qd, int nconf, figures
         }
         kinematics_compute(m, q + (size_t)c * 7, KIN_REF_TOOL, &ks[c]);
     }
+    g_step_errors = 0;
+    for (int c = 0; c < nconf; c++) {
+        make_fixture(m, q + (size_t)c * 7, ks + c, fx + c);
+    }
+    f->step_errors = g_step_errors;
     for (int op = 0; op < N_CORE_OPS; op++) {
-        f->core[op] = time_core(op, m, q, ks, nconf, scratch);
+        f->core[op] = time_core(op, m, q, ks, fx, nconf, scratch);
     }
     for (int op = 0; op < BK_KDL_N_OPS; op++) {
         bk_kdl_time(op, qd, nconf, twist, BLOCK, PASSES, &f->kdl[op]);
@@ -148,13 +298,14 @@ static void run_set(const chain_model_t *m, const double *qd, int nconf, figures
     free(q);
     free(ks);
     free(scratch);
+    free(fx);
 }
 
 static void print_set(const char *title, const figures_t *f)
 {
     printf("%s (median ns per call):\n", title);
     for (int op = 0; op < N_CORE_OPS; op++) {
-        printf("  core %-20s %9.1f\n", core_names[op], f->core[op]);
+        printf("  core %-28s %9.1f\n", core_names[op], f->core[op]);
     }
     for (int op = 0; op < BK_KDL_N_OPS; op++) {
         printf("  KDL  %-28s %9.1f\n", bk_kdl_op_name(op), f->kdl[op]);
@@ -162,12 +313,21 @@ static void print_set(const char *title, const figures_t *f)
     printf("  velocity solve vs KDL pinv_givens %.1fx, vs pinv %.1fx, vs wdls %.1fx\n",
            f->kdl[BK_KDL_PINV_GIVENS] / f->core[OP_VEL], f->kdl[BK_KDL_PINV] / f->core[OP_VEL],
            f->kdl[BK_KDL_WDLS] / f->core[OP_VEL]);
+    printf("  full step vs KDL pinv_givens %.2fx, vs pinv %.2fx (%d configurations stopped safely)\n",
+           f->kdl[BK_KDL_PINV_GIVENS] / f->core[OP_STEP], f->kdl[BK_KDL_PINV] / f->core[OP_STEP], f->step_errors);
 }
 
 static void write_set(FILE *o, const figures_t *f, const char *sfx, int last)
 {
     fprintf(o, "  \"velocity_solve_ns%s\": %.1f,\n", sfx, f->core[OP_VEL]);
-    fprintf(o, "  \"full_step_ns%s\": %.1f,\n", sfx, f->core[OP_FULL]);
+    fprintf(o, "  \"full_step_ns%s\": %.1f,\n", sfx, f->core[OP_STEP]);
+    fprintf(o, "  \"full_step_kin_measures_ns%s\": %.1f,\n", sfx, f->core[OP_KINMEAS]);
+    fprintf(o, "  \"full_step_search_ns%s\": %.1f,\n", sfx, f->core[OP_STEP_SEARCH]);
+    fprintf(o, "  \"full_step_lookahead_ns%s\": %.1f,\n", sfx, f->core[OP_STEP_LOOKAHEAD]);
+    fprintf(o, "  \"full_step_limits_ns%s\": %.1f,\n", sfx, f->core[OP_STEP_LIMITS]);
+    fprintf(o, "  \"full_step_safe_stops%s\": %d,\n", sfx, f->step_errors);
+    fprintf(o, "  \"full_step_vs_kdl_pinv_givens%s\": %.2f,\n", sfx, f->kdl[BK_KDL_PINV_GIVENS] / f->core[OP_STEP]);
+    fprintf(o, "  \"full_step_vs_kdl_pinv%s\": %.2f,\n", sfx, f->kdl[BK_KDL_PINV] / f->core[OP_STEP]);
     fprintf(o, "  \"kin_fk_ns%s\": %.1f,\n", sfx, f->core[OP_FK]);
     fprintf(o, "  \"kin_jacobian_ns%s\": %.1f,\n", sfx, f->core[OP_JAC]);
     fprintf(o, "  \"kin_square_solve_ns%s\": %.1f,\n", sfx, f->core[OP_SQ]);
@@ -205,6 +365,10 @@ int main(int argc, char **argv)
     chain_model_t m;
     char err[256];
     if (robot_config_load(argv[1], &m, err, sizeof err) != 0) {
+        fprintf(stderr, "bench_kin: %s\n", err);
+        return 2;
+    }
+    if (controller_config_load("config/controllers/default.ini", &g_params, err, sizeof err) != 0) {
         fprintf(stderr, "bench_kin: %s\n", err);
         return 2;
     }
