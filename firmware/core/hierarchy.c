@@ -50,6 +50,10 @@ void hierarchy_reset(hierarchy_state_t *st)
         st->s[i].theta_ref_rad = R_ZERO;
         st->s[i].t0_s = R_ZERO;
         st->s[i].grad = R_ZERO;
+        for (int c = 0; c < 3; c++) {
+            st->s[i].coef[c] = R_ZERO;
+        }
+        st->s[i].has_coef = false;
         st->s[i].active = false;
     }
     st->idx_fcc_oa = strategy_find("fcc_oa");
@@ -121,6 +125,20 @@ static void rate_window(const strategy_ctx_t *ctx, real_t *lo, real_t *hi)
     }
 }
 
+/* The exact look-ahead of one candidate: a full kinematics pass and LU at its q_h. */
+static void lookahead_exact(const strategy_ctx_t *ctx, strategy_candidate_t *c)
+{
+    kin_state_t ks;
+    sq_factor_t f;
+    if (kinematics_compute(ctx->model, c->q_h, ctx->ks->ref, &ks) != KIN_OK) {
+        return;
+    }
+    (void)square_jacobian_factor(&ks.J, ctx->params->task_dim, ctx->k, R_ZERO, &f);
+    c->det_h = r_abs(f.det);
+    c->potential_h = dynamics_potential_energy(ctx->model, &ks);
+    c->has_lookahead = true;
+}
+
 static void eval_candidate(const strategy_ctx_t *ctx, real_t rate, bool lookahead, strategy_candidate_t *c)
 {
     int n = ctx->n;
@@ -135,31 +153,141 @@ static void eval_candidate(const strategy_ctx_t *ctx, real_t rate, bool lookahea
     if (!c->ok || !lookahead) {
         return;
     }
-    kin_state_t ks;
-    sq_factor_t f;
-    if (kinematics_compute(ctx->model, c->q_h, ctx->ks->ref, &ks) != KIN_OK) {
-        return;
-    }
-    (void)square_jacobian_factor(&ks.J, ctx->params->task_dim, ctx->k, R_ZERO, &f);
-    c->det_h = r_abs(f.det);
-    c->potential_h = dynamics_potential_energy(ctx->model, &ks);
-    c->has_lookahead = true;
+    lookahead_exact(ctx, c);
 }
 
-bool hierarchy_candidates(const strategy_ctx_t *ctx, real_t lo, real_t hi, int nc, bool lookahead,
-                          strategy_candidate_t *cand, int *kin_passes)
+bool hierarchy_candidates_reference(const strategy_ctx_t *ctx, real_t lo, real_t hi, int nc, unsigned lookahead,
+                                    strategy_candidate_t *cand, int *kin_passes)
 {
     real_t step = r_div(r_sub(hi, lo), r_from_int(nc - 1));
     bool any_ok = false;
     *kin_passes = 0;
     for (int j = 0; j < nc; j++) {
-        eval_candidate(ctx, r_mac(step, r_from_int(j), lo), lookahead, &cand[j]);
+        eval_candidate(ctx, r_mac(step, r_from_int(j), lo), lookahead != 0, &cand[j]);
         if (lookahead) {
             (*kin_passes)++;
         }
         any_ok = any_ok || cand[j].ok;
     }
     return any_ok;
+}
+
+/*
+ * The look-ahead values of every candidate from one kinematics pass at the
+ * middle candidate's q_h,c: the candidates lie on the segment
+ * q_h = q_h,c + e·d, e = rate − rate_c ∈ [−h, h] (h = half the window),
+ * d = T_h·s (s = ctx->qd_self: the joints' motion per rad/s of the fixed
+ * joint), so with the J-dot pass of the motion d (kinematics_motion)
+ *   U(e) = U0 + U1·e + ½U2·e²   (U1, U2 from the link-COM velocities and
+ *          accelerations: U = −Σ m_i g·c_i)
+ *   det J_sq(e): the parabola through e = −h, 0, h of det(J + e·Jd + ½e²·Jdd).
+ * Both are exact to second order in h·|d|. The window spans
+ * 2·fixed_accel_frac·qdd_max·Δt of rate (0.016 rad/s on the WAM), so
+ * h·|d| = 1.6 mrad·|s| at T_h = 0.2 s. When h·|d|_∞ exceeds
+ * HIER_EXPAND_MAX_RAD or |d|_∞ exceeds HIER_EXPAND_MAX_DIR (a fast
+ * self-motion next to a singularity of J_sq, where the expansion would not
+ * hold, or the second derivatives leave the fixed-point range) every
+ * candidate gets its own full pass instead, as in the reference. d is kept
+ * per rad/s (not per half window) so that Q12.20 resolves U1 and U2.
+ * Returns the kinematics passes spent.
+ */
+#define HIER_EXPAND_MAX_RAD R(0.02)
+#define HIER_EXPAND_MAX_DIR R(8.0)
+
+static int lookahead_expand(const strategy_ctx_t *ctx, strategy_candidate_t *cand, int nc, bool with_det)
+{
+    const chain_model_t *m = ctx->model;
+    const redundancy_params_t *p = ctx->params;
+    int jc = (nc - 1) / 2;
+    real_t h = r_mul(R(0.5), r_sub(cand[nc - 1].rate, cand[0].rate));
+    real_t d[CHAIN_MAX_JOINTS];
+    bool small = true;
+    for (int i = 0; i < ctx->n; i++) {
+        d[i] = r_mul(ctx->lookahead_s, ctx->qd_self[i]);
+        real_t ad = r_abs(d[i]);
+        small = small && r_le(ad, HIER_EXPAND_MAX_DIR) && r_le(r_mul(h, ad), HIER_EXPAND_MAX_RAD);
+    }
+    if (!small) {
+        for (int j = 0; j < nc; j++) {
+            lookahead_exact(ctx, &cand[j]);
+        }
+        return nc;
+    }
+    kin_state_t ks;
+    kin_error_t ke = with_det ? kinematics_compute(m, cand[jc].q_h, ctx->ks->ref, &ks)
+                              : kinematics_compute_frames(m, cand[jc].q_h, ctx->ks->ref, &ks);
+    if (ke != KIN_OK) {
+        return 1;
+    }
+    kin_motion_t km;
+    if (with_det) {
+        kinematics_motion(&ks, d, &km);
+    } else {
+        kinematics_motion_links(&ks, d, &km); /* no J derivatives: the potential alone */
+    }
+    vec3_t g = dynamics_gravity_base(m);
+    real_t u0 = dynamics_potential_energy(m, &ks);
+    real_t u1 = R_ZERO;
+    real_t u2 = R_ZERO;
+    for (int i = 1; i <= ctx->n; i++) {
+        vec3_t v;
+        vec3_t a;
+        kinematics_point_motion(&ks, &km, i, dynamics_link_com(m, &ks, i), &v, &a);
+        real_t mi = m->joint[i - 1].mass_kg;
+        u1 = r_sub(u1, r_mul(mi, vec3_dot(g, v)));
+        u2 = r_sub(u2, r_mul(mi, vec3_dot(g, a)));
+    }
+    real_t d0 = with_det ? square_jacobian_det(&ks.J, NULL, NULL, R_ZERO, p->task_dim, ctx->k) : R_ZERO;
+    real_t d1 = R_ZERO;
+    real_t d2 = R_ZERO;
+    if (with_det && r_gt(h, R_ZERO)) {
+        real_t dp = square_jacobian_det(&ks.J, &km.Jd, &km.Jdd, h, p->task_dim, ctx->k);
+        real_t dm = square_jacobian_det(&ks.J, &km.Jd, &km.Jdd, r_neg(h), p->task_dim, ctx->k);
+        /* D(x) = d0 + d1·x + d2·x²: the parabola through (−1, dm), (0, d0), (1, dp) */
+        d1 = r_mul(R(0.5), r_sub(dp, dm));
+        d2 = r_sub(r_mul(R(0.5), r_add(dp, dm)), d0);
+    }
+    real_t half_u2 = r_mul(R(0.5), u2);
+    real_t inv_jc = jc > 0 ? r_div(R_ONE, r_from_int(jc)) : R_ZERO;
+    for (int j = 0; j < nc; j++) {
+        real_t e = r_sub(cand[j].rate, cand[jc].rate);
+        real_t x = r_mul(r_from_int(j - jc), inv_jc); /* e/h */
+        cand[j].potential_h = r_mac(r_mac(half_u2, e, u1), e, u0);
+        cand[j].det_h = r_abs(r_mac(r_mac(d2, x, d1), x, d0));
+        cand[j].has_lookahead = cand[j].ok;
+    }
+    return 1;
+}
+
+bool hierarchy_candidates(const strategy_ctx_t *ctx, real_t lo, real_t hi, int nc, unsigned lookahead,
+                          strategy_candidate_t *cand, int *kin_passes)
+{
+    if (ctx->qd_task == NULL || ctx->qd_self == NULL) {
+        return hierarchy_candidates_reference(ctx, lo, hi, nc, lookahead, cand, kin_passes);
+    }
+    int n = ctx->n;
+    real_t step = r_div(r_sub(hi, lo), r_from_int(nc - 1));
+    *kin_passes = 0;
+    bool ok = ctx->sq->status == SQ_OK;
+    for (int j = 0; j < nc; j++) {
+        strategy_candidate_t *c = &cand[j];
+        c->rate = r_mac(step, r_from_int(j), lo);
+        c->ok = ok && r_isfinite(c->rate);
+        c->has_lookahead = false;
+        c->det_h = R_ZERO;
+        c->potential_h = R_ZERO;
+        for (int i = 0; i < n; i++) {
+            c->qd[i] = c->ok ? r_mac(c->rate, ctx->qd_self[i], ctx->qd_task[i]) : R_ZERO;
+            c->q_h[i] = r_mac(c->qd[i], ctx->lookahead_s, ctx->q[i]);
+        }
+        c->qd[ctx->k - 1] = c->ok ? c->rate : R_ZERO; /* exactly the rate, as the one-solve path puts it */
+        c->q_h[ctx->k - 1] = r_mac(c->qd[ctx->k - 1], ctx->lookahead_s, ctx->q[ctx->k - 1]);
+        ok = ok && c->ok;
+    }
+    if (ok && lookahead != 0) {
+        *kin_passes = lookahead_expand(ctx, cand, nc, (lookahead & STRATEGY_NEEDS_DET) != 0);
+    }
+    return ok;
 }
 
 /* A large cost for failed candidates (dimensionless; costs stay far below it). */
@@ -170,8 +298,16 @@ static real_t best_rate(const strategy_t *s, const strategy_state_t *ss, const s
 {
     real_t cost[REDUNDANCY_MAX_CANDIDATES];
     int best = -1;
+    bool all = s->costs != NULL && ctx->qd_task != NULL && ctx->qd_self != NULL;
+    if (all) {
+        s->costs(ss, ctx, cand, nc, cost);
+    }
     for (int j = 0; j < nc; j++) {
-        cost[j] = cand[j].ok ? s->cost(ss, ctx, &cand[j]) : HIER_COST_FAIL;
+        if (!cand[j].ok) {
+            cost[j] = HIER_COST_FAIL;
+        } else if (!all) {
+            cost[j] = s->cost(ss, ctx, &cand[j]);
+        }
         if (best < 0 || r_lt(cost[j], cost[best])) {
             best = j;
         }
@@ -332,9 +468,40 @@ hierarchy_error_t hierarchy_select(const strategy_ctx_t *ctx, hierarchy_state_t 
     } else {
         crisp_inc = false;
     }
+    /* the rate basis q̇ = a + rate·s (two solves for every rate of the cycle), unless the reference
+     * search is asked for; the caller may hand it in (redundancy_step does) */
+    strategy_ctx_t cx = *ctx;
+    real_t qd_task[CHAIN_MAX_JOINTS];
+    real_t qd_self[CHAIN_MAX_JOINTS];
+    out->back_substitutions = 0;
+    if (p->search_reference) {
+        cx.qd_task = NULL;
+        cx.qd_self = NULL;
+    } else if (cx.qd_task == NULL || cx.qd_self == NULL) {
+        out->back_substitutions += 2;
+        if (square_jacobian_basis(ctx->sq, ctx->v, qd_task, qd_self) == SQ_OK) {
+            cx.qd_task = qd_task;
+            cx.qd_self = qd_self;
+        } else {
+            cx.qd_task = NULL; /* the reference path then reports the failing solves */
+            cx.qd_self = NULL;
+        }
+    }
+    ctx = &cx;
     real_t qd_nom[CHAIN_MAX_JOINTS];
     out->solves++;
-    if (square_jacobian_solve_factored(ctx->sq, ctx->qd_prev[k - 1], ctx->v, qd_nom) == SQ_OK) {
+    bool nom_ok;
+    if (ctx->qd_self != NULL) {
+        for (int i = 0; i < ctx->n; i++) {
+            qd_nom[i] = r_mac(ctx->qd_prev[k - 1], ctx->qd_self[i], ctx->qd_task[i]);
+        }
+        qd_nom[k - 1] = ctx->qd_prev[k - 1];
+        nom_ok = true;
+    } else {
+        out->back_substitutions++;
+        nom_ok = square_jacobian_solve_factored(ctx->sq, ctx->qd_prev[k - 1], ctx->v, qd_nom) == SQ_OK;
+    }
+    if (nom_ok) {
         out->velocity_ratio = strategy_max_velocity_ratio(ctx->model, qd_nom);
     } else {
         out->velocity_ratio = R(100.0);
@@ -354,7 +521,7 @@ hierarchy_error_t hierarchy_select(const strategy_ctx_t *ctx, hierarchy_state_t 
         weigh_rule(ctx, st, mu_inc, crisp_inc, out);
     }
     int n_s = strategy_count < STRATEGY_MAX ? strategy_count : STRATEGY_MAX;
-    bool need_lookahead = false;
+    unsigned need_lookahead = 0;
     out->active = 0;
     for (int i = 0; i < n_s; i++) {
         bool on = r_gt(out->weight[i], R_ZERO);
@@ -365,11 +532,11 @@ hierarchy_error_t hierarchy_select(const strategy_ctx_t *ctx, hierarchy_state_t 
         if (on) {
             if (strategy_table[i]->prepare != NULL) {
                 strategy_table[i]->prepare(&st->s[i], ctx);
-                out->kinematics_passes++;
+                if (strategy_table[i]->needs & STRATEGY_PREPARE_PASS) {
+                    out->kinematics_passes++;
+                }
             }
-            if (strategy_table[i]->needs & STRATEGY_NEEDS_LOOKAHEAD) {
-                need_lookahead = true;
-            }
+            need_lookahead |= strategy_table[i]->needs & STRATEGY_NEEDS_LOOKAHEAD;
         }
         if (r_gt(out->weight[i], out->weight[out->active])) {
             out->active = i;
@@ -392,9 +559,13 @@ hierarchy_error_t hierarchy_select(const strategy_ctx_t *ctx, hierarchy_state_t 
     real_t step = r_div(r_sub(hi, lo), r_from_int(nc - 1));
     strategy_candidate_t cand[REDUNDANCY_MAX_CANDIDATES];
     int passes = 0;
+    out->lookahead_det = (need_lookahead & STRATEGY_NEEDS_DET) != 0;
     bool any_ok = hierarchy_candidates(ctx, lo, hi, nc, need_lookahead, cand, &passes);
     out->solves += nc;
     out->kinematics_passes += passes;
+    if (ctx->qd_self == NULL) {
+        out->back_substitutions += nc;
+    }
     if (!any_ok) {
         out->theta_rate_rad_s = r_clamp(R_ZERO, lo, hi);
         return HIER_ERR_NO_CANDIDATE;

@@ -29,8 +29,17 @@
  * period, [θ̇_prev − a·Δt, θ̇_prev + a·Δt] ∩ [−v, v] ∩ braking-to-limit bounds
  * (a, v: fixed_accel_frac·qdd_max, fixed_rate_frac·qd_max, v also
  * <= theta_pre_step_max_rad/Δt). `candidates` evenly spaced rates of it are
- * evaluated (one square solve each, plus one kinematics pass at the
- * look-ahead when an active strategy needs it); each active strategy takes
+ * evaluated. The square solve is linear in the rate, q̇ = a + θ̇_k·s
+ * (square_jacobian_basis), so two solves serve every candidate (and the
+ * nominal rate, and redundancy_step's final split); the look-ahead values
+ * (|det J_sq| and the potential energy at q_h = q + q̇·T_h, when an active
+ * strategy needs them) come from one kinematics pass at the middle
+ * candidate and a second-order expansion along the self-motion through the
+ * J-dot pass (kinematics_motion; see hierarchy.c lookahead_expand), exact
+ * to second order in the window's joint motion. The reference search
+ * (params->search_reference, hierarchy_candidates_reference: one square
+ * solve and one kinematics pass per candidate, as before issue 18) is kept
+ * for the equivalence tests (tests/core/test_hierarchy.c). Each active strategy takes
  * its argmin refined by a parabola through its best three; the result is the
  * weight-blended rate, so θ_pre = θ_k + θ̇·Δt moves by at most v·Δt per cycle
  * and its rate by at most a·Δt, whatever the weights do.
@@ -89,8 +98,12 @@ typedef struct {
     /* search */
     real_t window_lo_rad_s;
     real_t window_hi_rad_s;
-    int solves;                   /* square solves this cycle (candidates + the nominal one) */
+    int solves;                   /* rates whose q̇ was evaluated this cycle (candidates + the nominal one,
+                                     + the final split in redundancy_step); each one square solve in the
+                                     reference search, a combination of the cycle's two solves otherwise */
+    int back_substitutions;       /* triangular solve pairs actually run (2 per cycle in the fast search) */
     int kinematics_passes;        /* look-ahead / finite-difference kinematics passes */
+    bool lookahead_det;           /* an active strategy needed the look-ahead |det J_sq| (S/JVEM) */
     real_t theta_rate_rad_s;      /* the chosen rate of the fixed joint */
 } hierarchy_result_t;
 
@@ -115,13 +128,26 @@ hierarchy_error_t hierarchy_select(const strategy_ctx_t *ctx, hierarchy_state_t 
 /**
  * The candidate search's evaluations (used by hierarchy_select, public for
  * the benchmark's breakdown): nc (3..REDUNDANCY_MAX_CANDIDATES) evenly spaced
- * rates lo..hi (rad/s) of the fixed joint, each with its joint velocity, its
- * look-ahead configuration q + q̇·T_h and, when lookahead is true, |det J_sq|
- * and the potential energy there. *kin_passes = the kinematics passes spent.
+ * rates lo..hi (rad/s) of the fixed joint, each with its joint velocity
+ * (ctx->qd_task + rate·ctx->qd_self), its look-ahead configuration
+ * q + q̇·T_h and, as the flags in lookahead ask (STRATEGY_NEEDS_POTENTIAL,
+ * STRATEGY_NEEDS_DET; 0 = none), the potential energy and |det J_sq| there
+ * (one kinematics pass, second-order expansion: see above; the reference
+ * fills both for any nonzero flags).
+ * *kin_passes = the kinematics passes spent.
  * Returns true when at least one candidate's square solve succeeded.
  */
-bool hierarchy_candidates(const strategy_ctx_t *ctx, real_t lo, real_t hi, int nc, bool lookahead,
+bool hierarchy_candidates(const strategy_ctx_t *ctx, real_t lo, real_t hi, int nc, unsigned lookahead,
                           strategy_candidate_t *cand, int *kin_passes);
+
+/**
+ * The same evaluations the reference way (the search before issue 18): one
+ * square solve and, with lookahead, one full kinematics pass and LU per
+ * candidate. hierarchy_candidates falls back to it when ctx has no rate
+ * basis (ctx->qd_task / qd_self NULL).
+ */
+bool hierarchy_candidates_reference(const strategy_ctx_t *ctx, real_t lo, real_t hi, int nc, unsigned lookahead,
+                                    strategy_candidate_t *cand, int *kin_passes);
 
 /** A short name of a rule ("free", "fcc_torque", ...). */
 const char *hierarchy_rule_name(hierarchy_rule_t r);

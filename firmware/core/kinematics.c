@@ -98,7 +98,19 @@ kin_error_t kinematics_fk(const chain_model_t *m, const real_t *q, frame_t *tool
     return KIN_OK;
 }
 
+static kin_error_t compute(const chain_model_t *m, const real_t *q, kin_ref_t ref, kin_state_t *ks, bool jacobian);
+
 kin_error_t kinematics_compute(const chain_model_t *m, const real_t *q, kin_ref_t ref, kin_state_t *ks)
+{
+    return compute(m, q, ref, ks, true);
+}
+
+kin_error_t kinematics_compute_frames(const chain_model_t *m, const real_t *q, kin_ref_t ref, kin_state_t *ks)
+{
+    return compute(m, q, ref, ks, false);
+}
+
+static kin_error_t compute(const chain_model_t *m, const real_t *q, kin_ref_t ref, kin_state_t *ks, bool jacobian)
 {
     kin_error_t e = check_input(m, q);
     if (e != KIN_OK) {
@@ -125,7 +137,7 @@ kin_error_t kinematics_compute(const chain_model_t *m, const real_t *q, kin_ref_
 
     ks->J.rows = 6;
     ks->J.cols = n;
-    for (int i = 0; i < n; i++) {
+    for (int i = 0; jacobian && i < n; i++) {
         vec3_t z = mat3_col(&ks->frame[i].R, 2);
         vec3_t v = vec3_cross(z, vec3_sub(ks->ref_point, ks->frame[i].p));
         for (int r = 0; r < 3; r++) {
@@ -134,7 +146,7 @@ kin_error_t kinematics_compute(const chain_model_t *m, const real_t *q, kin_ref_
         }
     }
     /* keep the unused storage defined (the struct may be copied/compared whole) */
-    for (int i = n; i < LINALG_MAX_COLS; i++) {
+    for (int i = jacobian ? n : 0; i < LINALG_MAX_COLS; i++) {
         for (int r = 0; r < 6; r++) {
             ks->J.a[r][i] = R_ZERO;
         }
@@ -167,4 +179,98 @@ bool kinematics_within_limits(const chain_model_t *m, const real_t *q)
         }
     }
     return true;
+}
+
+void kinematics_motion_links(const kin_state_t *ks, const real_t *d, kin_motion_t *km)
+{
+    int n = ks->n;
+    km->n = n;
+    km->omega[0] = vec3_zero();
+    km->alpha[0] = vec3_zero();
+    km->v_o[0] = vec3_zero();
+    km->a_o[0] = vec3_zero();
+    /* link i turns about z_{i-1} (carried by link i-1) through o_{i-1}; o_{i-1} lies on that axis */
+    for (int i = 1; i <= n; i++) {
+        vec3_t z = mat3_col(&ks->frame[i - 1].R, 2);
+        vec3_t zd = vec3_cross(km->omega[i - 1], z);
+        km->omega[i] = vec3_mac(z, d[i - 1], km->omega[i - 1]);
+        km->alpha[i] = vec3_mac(zd, d[i - 1], km->alpha[i - 1]);
+        vec3_t r = vec3_sub(ks->frame[i].p, ks->frame[i - 1].p);
+        km->v_o[i] = vec3_add(km->v_o[i - 1], vec3_cross(km->omega[i], r));
+        km->a_o[i] = vec3_add(km->a_o[i - 1], vec3_add(vec3_cross(km->alpha[i], r),
+                                                       vec3_cross(km->omega[i], vec3_cross(km->omega[i], r))));
+    }
+}
+
+void kinematics_motion(const kin_state_t *ks, const real_t *d, kin_motion_t *km)
+{
+    int n = ks->n;
+    kinematics_motion_links(ks, d, km);
+    /* P's velocity is J·d (the Jacobian's linear rows) */
+    vec3_t vp = vec3_zero();
+    for (int i = 0; i < n; i++) {
+        vp = vec3_mac(vec3_make(ks->J.a[0][i], ks->J.a[1][i], ks->J.a[2][i]), d[i], vp);
+    }
+    km->v_ref = vp;
+    km->Jd.rows = 6;
+    km->Jd.cols = n;
+    km->Jdd.rows = 6;
+    km->Jdd.cols = n;
+    vec3_t zd_col[CHAIN_MAX_JOINTS];
+    vec3_t rel_v[CHAIN_MAX_JOINTS];
+    vec3_t ap = vec3_zero();
+    /* column i: [z × (P − o); z], z = z_{i}, o = o_{i} of frame i (joint i+1) */
+    for (int i = 0; i < n; i++) {
+        vec3_t z = mat3_col(&ks->frame[i].R, 2);
+        vec3_t zd = vec3_cross(km->omega[i], z);
+        vec3_t rp = vec3_sub(ks->ref_point, ks->frame[i].p);
+        vec3_t rv = vec3_sub(vp, km->v_o[i]);
+        vec3_t lin = vec3_add(vec3_cross(zd, rp), vec3_cross(z, rv));
+        for (int r = 0; r < 3; r++) {
+            km->Jd.a[r][i] = lin.x[r];
+            km->Jd.a[r + 3][i] = zd.x[r];
+        }
+        ap = vec3_mac(lin, d[i], ap);
+        zd_col[i] = zd;
+        rel_v[i] = rv;
+    }
+    km->a_ref = ap;
+    for (int i = 0; i < n; i++) {
+        vec3_t z = mat3_col(&ks->frame[i].R, 2);
+        vec3_t zdd = vec3_add(vec3_cross(km->alpha[i], z), vec3_cross(km->omega[i], zd_col[i]));
+        vec3_t rp = vec3_sub(ks->ref_point, ks->frame[i].p);
+        vec3_t ra = vec3_sub(ap, km->a_o[i]);
+        vec3_t two_zd = vec3_add(zd_col[i], zd_col[i]);
+        vec3_t lin = vec3_add(vec3_add(vec3_cross(zdd, rp), vec3_cross(two_zd, rel_v[i])),
+                              vec3_cross(z, ra));
+        for (int r = 0; r < 3; r++) {
+            km->Jdd.a[r][i] = lin.x[r];
+            km->Jdd.a[r + 3][i] = zdd.x[r];
+        }
+    }
+    for (int i = n; i < LINALG_MAX_COLS; i++) {
+        for (int r = 0; r < 6; r++) {
+            km->Jd.a[r][i] = R_ZERO;
+            km->Jdd.a[r][i] = R_ZERO;
+        }
+    }
+}
+
+void kinematics_point_motion(const kin_state_t *ks, const kin_motion_t *km, int link, vec3_t x, vec3_t *v,
+                             vec3_t *a)
+{
+    vec3_t r = vec3_sub(x, ks->frame[link].p);
+    vec3_t w = km->omega[link];
+    *v = vec3_add(km->v_o[link], vec3_cross(w, r));
+    *a = vec3_add(km->a_o[link], vec3_add(vec3_cross(km->alpha[link], r), vec3_cross(w, vec3_cross(w, r))));
+}
+
+void kinematics_link_velocities(const kin_state_t *ks, const real_t *qd, vec3_t *omega, vec3_t *v_o)
+{
+    omega[0] = vec3_zero();
+    v_o[0] = vec3_zero();
+    for (int i = 1; i <= ks->n; i++) {
+        omega[i] = vec3_mac(mat3_col(&ks->frame[i - 1].R, 2), qd[i - 1], omega[i - 1]);
+        v_o[i] = vec3_add(v_o[i - 1], vec3_cross(omega[i], vec3_sub(ks->frame[i].p, ks->frame[i - 1].p)));
+    }
 }

@@ -68,6 +68,13 @@ vec3_t kinematics_axis_origin(const kin_state_t *ks, int joint_1based);
  */
 kin_error_t kinematics_compute(const chain_model_t *m, const real_t *q, kin_ref_t ref, kin_state_t *ks);
 
+/**
+ * kinematics_compute without the Jacobian: every frame, the tool, the wrist
+ * centre and the reference point; ks->J is all zeros (6 x n). For passes
+ * that need the frames alone (the look-ahead's potential energy).
+ */
+kin_error_t kinematics_compute_frames(const chain_model_t *m, const real_t *q, kin_ref_t ref, kin_state_t *ks);
+
 /** Tool pose only (base frame), cheaper than kinematics_compute (no Jacobian). */
 kin_error_t kinematics_fk(const chain_model_t *m, const real_t *q, frame_t *tool);
 
@@ -77,6 +84,51 @@ kin_error_t kinematics_fk(const chain_model_t *m, const real_t *q, frame_t *tool
  * J' = [[I, −[(P' − P)×]],[0, I]]·J. Writes J_out (6 x n).
  */
 void kinematics_jacobian_at(const kin_state_t *ks, vec3_t point, mat_t *j_out);
+
+/**
+ * First and second derivatives along a joint-space direction (the J-dot
+ * pass, issue 18): for the curve q(ε) = q + ε·d through the configuration of
+ * ks (d in rad per unit of ε, i.e. a joint velocity with zero acceleration),
+ * the angular velocity ω_i and acceleration α_i of every link i = 0..n
+ * (link 0 = base), the velocity and acceleration of every frame origin
+ * o_i (frame i, carried by link i), those of the Jacobian's reference point,
+ * and dJ/dε, d²J/dε² of the 6 x n Jacobian at that point (so
+ * J(q + ε·d) = J + ε·Jd + ½ε²·Jdd + O(ε³)). One O(n) pass of cross
+ * products; every output in the base frame (velocities per unit ε).
+ */
+typedef struct {
+    int n;
+    vec3_t omega[CHAIN_MAX_JOINTS + 1]; /* ω of link i (rad per unit ε) */
+    vec3_t alpha[CHAIN_MAX_JOINTS + 1]; /* its derivative */
+    vec3_t v_o[CHAIN_MAX_JOINTS + 1];   /* velocity of frame i's origin (m per unit ε) */
+    vec3_t a_o[CHAIN_MAX_JOINTS + 1];   /* its acceleration */
+    vec3_t v_ref;                       /* velocity of the reference point P */
+    vec3_t a_ref;                       /* its acceleration */
+    mat_t Jd;                           /* dJ/dε (6 x n) */
+    mat_t Jdd;                          /* d²J/dε² (6 x n) */
+} kin_motion_t;
+
+/** Fills km for the direction d[0..n-1] at the configuration of ks (see kin_motion_t). */
+void kinematics_motion(const kin_state_t *ks, const real_t *d, kin_motion_t *km);
+
+/**
+ * The velocities alone (one O(n) pass): for joint velocities qd (rad/s) at
+ * the configuration of ks, the angular velocity omega[i] (rad/s) and the
+ * velocity v_o[i] (m/s) of frame i's origin, i = 0..n (base frame), so the
+ * velocity of a point x on link i is v_o[i] + omega[i] × (x − o_i)
+ * (the same as strategy_point_velocity's sum over the joints, in O(n)).
+ */
+void kinematics_link_velocities(const kin_state_t *ks, const real_t *qd, vec3_t *omega, vec3_t *v_o);
+
+/** Only the links' part of kinematics_motion (omega, alpha, v_o, a_o; for kinematics_point_motion). */
+void kinematics_motion_links(const kin_state_t *ks, const real_t *d, kin_motion_t *km);
+
+/**
+ * Velocity *v and acceleration *a (per unit ε, base frame) of the point x
+ * (m, base frame) carried by link `link` (0..n) along the motion of km.
+ */
+void kinematics_point_motion(const kin_state_t *ks, const kin_motion_t *km, int link, vec3_t x, vec3_t *v,
+                             vec3_t *a);
 
 /** True when every q[i] lies within [q_min_rad, q_max_rad] of its joint. */
 bool kinematics_within_limits(const chain_model_t *m, const real_t *q);

@@ -1,5 +1,13 @@
 #include "linalg.h"
 
+/* The eliminations below are written once for any n and specialised for the 6 x 6 and 3 x 3 square
+ * Jacobians by inlining them with a constant n (same operations in the same order, loops unrolled). */
+#if defined(__GNUC__)
+#define LINALG_SPECIALISE static inline __attribute__((always_inline))
+#else
+#define LINALG_SPECIALISE static inline
+#endif
+
 const char *linalg_strerror(linalg_error_t e)
 {
     switch (e) {
@@ -15,42 +23,7 @@ const char *linalg_strerror(linalg_error_t e)
 
 /* ---- 3-vectors ------------------------------------------------------------ */
 
-vec3_t vec3_make(real_t x, real_t y, real_t z)
-{
-    vec3_t v;
-    v.x[0] = x;
-    v.x[1] = y;
-    v.x[2] = z;
-    return v;
-}
-
-vec3_t vec3_zero(void) { return vec3_make(R_ZERO, R_ZERO, R_ZERO); }
-
-vec3_t vec3_add(vec3_t a, vec3_t b)
-{
-    return vec3_make(r_add(a.x[0], b.x[0]), r_add(a.x[1], b.x[1]), r_add(a.x[2], b.x[2]));
-}
-
-vec3_t vec3_sub(vec3_t a, vec3_t b)
-{
-    return vec3_make(r_sub(a.x[0], b.x[0]), r_sub(a.x[1], b.x[1]), r_sub(a.x[2], b.x[2]));
-}
-
-vec3_t vec3_scale(vec3_t a, real_t s) { return vec3_make(r_mul(a.x[0], s), r_mul(a.x[1], s), r_mul(a.x[2], s)); }
-
-vec3_t vec3_mac(vec3_t a, real_t s, vec3_t b)
-{
-    return vec3_make(r_mac(a.x[0], s, b.x[0]), r_mac(a.x[1], s, b.x[1]), r_mac(a.x[2], s, b.x[2]));
-}
-
-real_t vec3_dot(vec3_t a, vec3_t b) { return r_mac(a.x[0], b.x[0], r_mac(a.x[1], b.x[1], r_mul(a.x[2], b.x[2]))); }
-
-vec3_t vec3_cross(vec3_t a, vec3_t b)
-{
-    return vec3_make(r_sub(r_mul(a.x[1], b.x[2]), r_mul(a.x[2], b.x[1])),
-                     r_sub(r_mul(a.x[2], b.x[0]), r_mul(a.x[0], b.x[2])),
-                     r_sub(r_mul(a.x[0], b.x[1]), r_mul(a.x[1], b.x[0])));
-}
+/* vec3_make .. vec3_cross are static inline in linalg.h (called in every inner loop). */
 
 real_t vec3_norm(vec3_t a)
 {
@@ -144,8 +117,6 @@ vec3_t mat3_tmul_vec(const mat3_t *a, vec3_t v)
     }
     return r;
 }
-
-vec3_t mat3_col(const mat3_t *a, int c) { return vec3_make(a->m[0][c], a->m[1][c], a->m[2][c]); }
 
 mat3_t mat3_skew(vec3_t v)
 {
@@ -461,16 +432,10 @@ real_t linalg_product(const real_t *v, int n)
 #endif
 }
 
-linalg_error_t lu_factor(const mat_t *a, lu_t *lu)
+/* The elimination for an n known at the call (the 6 x 6 and 3 x 3 square Jacobians get their own
+ * constant-propagated copies: same operations in the same order, loops unrolled by the compiler). */
+LINALG_SPECIALISE linalg_error_t lu_factor_n(const mat_t *a, lu_t *lu, int n)
 {
-    if (a->rows != a->cols || a->rows < 1 || a->rows > LU_MAX_N) {
-        lu->n = 0;
-        lu->det = R_ZERO;
-        lu->rcond = R_ZERO;
-        lu->norm1 = R_ZERO;
-        return LINALG_ERR_SIZE;
-    }
-    int n = a->rows;
     /* eliminate in a local copy (no aliasing through lu, registers for the rows) */
     real_t m[LU_MAX_N][LU_MAX_N];
     int perm[LU_MAX_N];
@@ -523,6 +488,9 @@ linalg_error_t lu_factor(const mat_t *a, lu_t *lu)
         }
     }
     real_t piv[LU_MAX_N];
+    for (int i = 0; i < LU_MAX_N; i++) {
+        piv[i] = R_ZERO;
+    }
     real_t pmin = r_abs(m[0][0]);
     real_t pmax = pmin;
     for (int i = 0; i < n; i++) {
@@ -546,15 +514,86 @@ linalg_error_t lu_factor(const mat_t *a, lu_t *lu)
     return LINALG_OK;
 }
 
-linalg_error_t lu_solve(const lu_t *lu, const real_t *b, real_t *x)
+linalg_error_t lu_factor(const mat_t *a, lu_t *lu)
 {
-    int n = lu->n;
-    if (n < 1 || n > LU_MAX_N) {
+    if (a->rows != a->cols || a->rows < 1 || a->rows > LU_MAX_N) {
+        lu->n = 0;
+        lu->det = R_ZERO;
+        lu->rcond = R_ZERO;
+        lu->norm1 = R_ZERO;
         return LINALG_ERR_SIZE;
     }
-    if (r_is_zero(lu->det)) {
-        return LINALG_ERR_SINGULAR;
+    if (a->rows == 6) {
+        return lu_factor_n(a, lu, 6);
     }
+    if (a->rows == 3) {
+        return lu_factor_n(a, lu, 3);
+    }
+    return lu_factor_n(a, lu, a->rows);
+}
+
+
+LINALG_SPECIALISE real_t det_inplace_n(real_t m[LU_MAX_N][LU_MAX_N], int n)
+{
+    bool neg = false;
+    real_t piv[LU_MAX_N];
+    for (int k = 0; k < LU_MAX_N; k++) {
+        piv[k] = R_ZERO;
+    }
+    for (int k = 0; k < n; k++) {
+        int p = k;
+        real_t best = r_abs(m[k][k]);
+        for (int i = k + 1; i < n; i++) {
+            real_t v = r_abs(m[i][k]);
+            if (r_gt(v, best)) {
+                best = v;
+                p = i;
+            }
+        }
+        if (p != k) {
+            for (int j = k; j < n; j++) {
+                real_t t = m[k][j];
+                m[k][j] = m[p][j];
+                m[p][j] = t;
+            }
+            neg = !neg;
+        }
+        piv[k] = m[k][k];
+        if (r_is_zero(piv[k])) {
+            return R_ZERO;
+        }
+        real_t inv = r_div(R_ONE, piv[k]);
+        for (int i = k + 1; i < n; i++) {
+            real_t l = r_mul(m[i][k], inv);
+            if (r_is_zero(l)) {
+                continue;
+            }
+            for (int j = k + 1; j < n; j++) {
+                m[i][j] = r_sub(m[i][j], r_mul(l, m[k][j]));
+            }
+        }
+    }
+    real_t det = linalg_product(piv, n);
+    return neg ? r_neg(det) : det;
+}
+
+real_t linalg_det_inplace(real_t m[LU_MAX_N][LU_MAX_N], int n)
+{
+    if (n < 1 || n > LU_MAX_N) {
+        return R_ZERO;
+    }
+    if (n == 6) {
+        return det_inplace_n(m, 6);
+    }
+    if (n == 3) {
+        return det_inplace_n(m, 3);
+    }
+    return det_inplace_n(m, n);
+}
+
+
+LINALG_SPECIALISE void lu_solve_n(const lu_t *lu, const real_t *b, real_t *x, int n)
+{
     real_t y[LU_MAX_N];
     for (int i = 0; i < n; i++) {
         real_t s = b[lu->perm[i]];
@@ -573,8 +612,27 @@ linalg_error_t lu_solve(const lu_t *lu, const real_t *b, real_t *x)
     for (int i = 0; i < n; i++) {
         x[i] = y[i];
     }
+}
+
+linalg_error_t lu_solve(const lu_t *lu, const real_t *b, real_t *x)
+{
+    int n = lu->n;
+    if (n < 1 || n > LU_MAX_N) {
+        return LINALG_ERR_SIZE;
+    }
+    if (r_is_zero(lu->det)) {
+        return LINALG_ERR_SINGULAR;
+    }
+    if (n == 6) {
+        lu_solve_n(lu, b, x, 6);
+    } else if (n == 3) {
+        lu_solve_n(lu, b, x, 3);
+    } else {
+        lu_solve_n(lu, b, x, n);
+    }
     return LINALG_OK;
 }
+
 
 /* Aᵀ·z = b with P·A = L·U: Uᵀ·a = b, Lᵀ·c = a, z[perm[i]] = c[i]. */
 static void lu_solve_t(const lu_t *lu, const real_t *b, real_t *z)

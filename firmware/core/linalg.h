@@ -52,17 +52,51 @@ const char *linalg_strerror(linalg_error_t e);
 
 /* ---- 3-vectors ------------------------------------------------------------ */
 
-vec3_t vec3_make(real_t x, real_t y, real_t z);
-vec3_t vec3_zero(void);
-vec3_t vec3_add(vec3_t a, vec3_t b);
-vec3_t vec3_sub(vec3_t a, vec3_t b);
+/* The small vector operations are static inline (the kinematics, the J-dot pass and the costs call
+ * them in every inner loop; a call each cost as much as the arithmetic). */
+/** The vector (x, y, z). */
+static inline vec3_t vec3_make(real_t x, real_t y, real_t z)
+{
+    vec3_t v;
+    v.x[0] = x;
+    v.x[1] = y;
+    v.x[2] = z;
+    return v;
+}
+/** (0, 0, 0). */
+static inline vec3_t vec3_zero(void) { return vec3_make(R_ZERO, R_ZERO, R_ZERO); }
+/** a + b. */
+static inline vec3_t vec3_add(vec3_t a, vec3_t b)
+{
+    return vec3_make(r_add(a.x[0], b.x[0]), r_add(a.x[1], b.x[1]), r_add(a.x[2], b.x[2]));
+}
+/** a − b. */
+static inline vec3_t vec3_sub(vec3_t a, vec3_t b)
+{
+    return vec3_make(r_sub(a.x[0], b.x[0]), r_sub(a.x[1], b.x[1]), r_sub(a.x[2], b.x[2]));
+}
 /** s·a. */
-vec3_t vec3_scale(vec3_t a, real_t s);
+static inline vec3_t vec3_scale(vec3_t a, real_t s)
+{
+    return vec3_make(r_mul(a.x[0], s), r_mul(a.x[1], s), r_mul(a.x[2], s));
+}
 /** a·s + b (the common "accumulate" step). */
-vec3_t vec3_mac(vec3_t a, real_t s, vec3_t b);
-real_t vec3_dot(vec3_t a, vec3_t b);
+static inline vec3_t vec3_mac(vec3_t a, real_t s, vec3_t b)
+{
+    return vec3_make(r_mac(a.x[0], s, b.x[0]), r_mac(a.x[1], s, b.x[1]), r_mac(a.x[2], s, b.x[2]));
+}
+/** a·b. */
+static inline real_t vec3_dot(vec3_t a, vec3_t b)
+{
+    return r_mac(a.x[0], b.x[0], r_mac(a.x[1], b.x[1], r_mul(a.x[2], b.x[2])));
+}
 /** a × b (right-handed). */
-vec3_t vec3_cross(vec3_t a, vec3_t b);
+static inline vec3_t vec3_cross(vec3_t a, vec3_t b)
+{
+    return vec3_make(r_sub(r_mul(a.x[1], b.x[2]), r_mul(a.x[2], b.x[1])),
+                     r_sub(r_mul(a.x[2], b.x[0]), r_mul(a.x[0], b.x[2])),
+                     r_sub(r_mul(a.x[0], b.x[1]), r_mul(a.x[1], b.x[0])));
+}
 /** Euclidean norm |a|, overflow-safe in the fixed build (scaled by the largest component). */
 real_t vec3_norm(vec3_t a);
 /** a/|a|; the zero vector is returned unchanged (callers check the norm first when it matters). */
@@ -81,7 +115,7 @@ vec3_t mat3_mul_vec(const mat3_t *a, vec3_t v);
 /** Aᵀ·v. */
 vec3_t mat3_tmul_vec(const mat3_t *a, vec3_t v);
 /** Column c (0..2) of A; for a rotation, the child frame's axis c in the parent frame. */
-vec3_t mat3_col(const mat3_t *a, int c);
+static inline vec3_t mat3_col(const mat3_t *a, int c) { return vec3_make(a->m[0][c], a->m[1][c], a->m[2][c]); }
 /** The skew matrix [v×] with [v×]·u = v × u. */
 mat3_t mat3_skew(vec3_t v);
 /** det(A). */
@@ -170,6 +204,15 @@ typedef struct {
  * filled, det = 0, rcond = 0), or LINALG_ERR_SIZE.
  */
 linalg_error_t lu_factor(const mat_t *a, lu_t *lu);
+/**
+ * det(A) of the n x n block of m (n = 1..LU_MAX_N) by the elimination of
+ * lu_factor (same partial pivoting, same pivot product), without keeping
+ * the factors or the condition estimate: for a determinant alone (the
+ * look-ahead's |det J_sq|). m is overwritten. 0 when n is out of range or a
+ * pivot vanishes.
+ */
+real_t linalg_det_inplace(real_t m[LU_MAX_N][LU_MAX_N], int n);
+
 /** Solves A·x = b with a factor from lu_factor (x may alias b). LINALG_ERR_SINGULAR if det == 0. */
 linalg_error_t lu_solve(const lu_t *lu, const real_t *b, real_t *x);
 /**

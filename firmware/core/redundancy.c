@@ -38,6 +38,7 @@ void redundancy_params_default(redundancy_params_t *p)
     p->fixed_rate_frac = R(0.5);
     p->fixed_accel_frac = R(0.5);
     p->theta_pre_step_max_rad = R(0.004);
+    p->search_reference = false;
     p->mode = HIER_MODE_RULE;
     p->free_strategy = strategy_find("ieo");
     p->default_policy = strategy_find("hold");
@@ -116,11 +117,10 @@ void redundancy_reset(redundancy_state_t *st, const chain_model_t *m, const real
     hierarchy_reset(&st->hier);
 }
 
-static vec3_t clamp_norm(vec3_t v, real_t max)
-{
-    real_t n = vec3_norm(v);
-    return r_gt(n, max) ? vec3_scale(v, r_div(max, n)) : v;
-}
+/* v clamped to the norm max, n = |v| (known by the caller). */
+static vec3_t clamp_norm_n(vec3_t v, real_t n, real_t max) { return r_gt(n, max) ? vec3_scale(v, r_div(max, n)) : v; }
+
+static vec3_t clamp_norm(vec3_t v, real_t max) { return clamp_norm_n(v, vec3_norm(v), max); }
 
 /* The fallback when singularity_measure refuses: w = sqrt(det(J_t·J_tᵀ)) over the task rows. */
 static void measure_fallback(const kin_state_t *ks, int task_dim, int k, sing_measures_t *ms)
@@ -164,6 +164,14 @@ static bool alpha_interval(real_t c, real_t b, real_t xlo, real_t xhi, real_t *l
     return true;
 }
 
+/* min(vmax, room/Δt, sqrt(brake2)), the division and the square root taken only when they can be
+ * the smallest (room < vmax·Δt, brake2 < the bound so far squared; far from a limit neither is). */
+static real_t braking_bound(real_t vmax, real_t room, real_t dt, real_t brake2)
+{
+    real_t v = r_lt(room, r_mul(vmax, dt)) ? r_min(vmax, r_div(room, dt)) : vmax;
+    return r_lt(brake2, r_mul(v, v)) ? r_min(v, r_sqrt(brake2)) : v;
+}
+
 /* The velocity bounds of joint i: [−vneg, vpos] (rad/s), from the velocity
  * limit and the braking distance to each position limit. */
 static void velocity_bounds(const chain_joint_t *jt, const redundancy_params_t *p, real_t q, real_t *vneg,
@@ -173,8 +181,8 @@ static void velocity_bounds(const chain_joint_t *jt, const redundancy_params_t *
     real_t vmax = r_mul(p->limit_velocity_frac, jt->qd_max_rad_s);
     real_t room_hi = r_max(R_ZERO, r_sub(r_sub(jt->q_max_rad, p->limit_position_margin_rad), q));
     real_t room_lo = r_max(R_ZERO, r_sub(q, r_add(jt->q_min_rad, p->limit_position_margin_rad)));
-    *vpos = r_min(vmax, r_min(r_sqrt(r_mul(r_add(acc, acc), room_hi)), r_div(room_hi, p->period_s)));
-    *vneg = r_min(vmax, r_min(r_sqrt(r_mul(r_add(acc, acc), room_lo)), r_div(room_lo, p->period_s)));
+    *vpos = braking_bound(vmax, room_hi, p->period_s, r_mul(r_add(acc, acc), room_hi));
+    *vneg = braking_bound(vmax, room_lo, p->period_s, r_mul(r_add(acc, acc), room_lo));
 }
 
 /*
@@ -334,8 +342,8 @@ redundancy_error_t redundancy_step(const chain_model_t *m, const redundancy_para
     vec3_t lin = ref.v_m_s;
     vec3_t ang = ref.w_rad_s;
     if (p->scheme == SCHEME_CLOSED_LOOP) {
-        lin = vec3_mac(clamp_norm(ep, p->error_clamp_m), p->gain_pos_1_s, lin);
-        ang = vec3_mac(clamp_norm(er, p->error_clamp_rad), p->gain_rot_1_s, ang);
+        lin = vec3_mac(clamp_norm_n(ep, tm->pos_error_m, p->error_clamp_m), p->gain_pos_1_s, lin);
+        ang = vec3_mac(clamp_norm_n(er, tm->rot_error_rad, p->error_clamp_rad), p->gain_rot_1_s, ang);
     }
     for (int r = 0; r < 3; r++) {
         v[r] = lin.x[r];
@@ -357,8 +365,15 @@ redundancy_error_t redundancy_step(const chain_model_t *m, const redundancy_para
         return finish(sqs == SQ_SINGULAR ? RED_ERR_SINGULAR : RED_ERR_BAD_INPUT, st, p, tm);
     }
 
+    /* ---- the square solve's rate basis: q̇(θ̇_k) = a + θ̇_k·s, two solves for the whole cycle ---- */
+    real_t qd_task[CHAIN_MAX_JOINTS];
+    real_t qd_self[CHAIN_MAX_JOINTS];
+    bool basis = !p->search_reference && square_jacobian_basis(&f, v, qd_task, qd_self) == SQ_OK;
+
     /* ---- θ_pre: the hierarchy's rate for the fixed joint ---- */
     strategy_ctx_t ctx;
+    ctx.qd_task = basis ? qd_task : NULL;
+    ctx.qd_self = basis ? qd_self : NULL;
     ctx.model = m;
     ctx.params = p;
     ctx.n = n;
@@ -391,10 +406,22 @@ redundancy_error_t redundancy_step(const chain_model_t *m, const redundancy_para
     real_t b[CHAIN_MAX_JOINTS];
     real_t c[CHAIN_MAX_JOINTS];
     real_t zero6[6] = {R_ZERO, R_ZERO, R_ZERO, R_ZERO, R_ZERO, R_ZERO};
-    if (square_jacobian_solve_factored(&f, R_ZERO, v, b) != SQ_OK ||
-        square_jacobian_solve_factored(&f, tm->hier.theta_rate_rad_s, zero6, c) != SQ_OK) {
-        hold_setpoints(m, st, sp);
-        return finish(RED_ERR_SINGULAR, st, p, tm);
+    if (basis) {
+        /* b = a, c = θ̇_k·s: the same two solves as below, by linearity */
+        real_t rate = tm->hier.theta_rate_rad_s;
+        for (int i = 0; i < n; i++) {
+            b[i] = qd_task[i];
+            c[i] = r_mul(rate, qd_self[i]);
+        }
+        c[k - 1] = rate;
+        tm->hier.back_substitutions += 2;
+    } else {
+        if (square_jacobian_solve_factored(&f, R_ZERO, v, b) != SQ_OK ||
+            square_jacobian_solve_factored(&f, tm->hier.theta_rate_rad_s, zero6, c) != SQ_OK) {
+            hold_setpoints(m, st, sp);
+            return finish(RED_ERR_SINGULAR, st, p, tm);
+        }
+        tm->hier.back_substitutions += 2;
     }
     tm->hier.solves += 2;
     redundancy_scale_t sc = redundancy_path_scale(m, p, st->q_cmd, c, b, st->qd_cmd);

@@ -69,6 +69,8 @@ typedef struct {
     real_t fixed_rate_frac;       /* |θ̇_pre| <= this · qd_max of the fixed joint */
     real_t fixed_accel_frac;      /* |θ̈_pre| <= this · qdd_max of the fixed joint */
     real_t theta_pre_step_max_rad; /* |θ_pre(k+1) − θ_pre(k)| <= this (the continuity band) */
+    bool search_reference;        /* tests only (default false, not in config): the search before issue 18,
+                                     one square solve and one kinematics pass per candidate (hierarchy.h) */
 
     /* ---- hierarchy ---- */
     hierarchy_mode_t mode;

@@ -120,3 +120,54 @@ sq_status_t square_jacobian_solve(const mat_t *j, int task_dim, int k, real_t qd
     }
     return square_jacobian_solve_factored(&f, qdot_k, v, qdot);
 }
+
+sq_status_t square_jacobian_basis(const sq_factor_t *f, const real_t *v, real_t *qd_task, real_t *qd_self)
+{
+    if (f == NULL || qd_task == NULL || qd_self == NULL) {
+        return SQ_BAD_INPUT;
+    }
+    real_t zero[6] = {R_ZERO, R_ZERO, R_ZERO, R_ZERO, R_ZERO, R_ZERO};
+    sq_status_t s = square_jacobian_solve_factored(f, R_ZERO, v, qd_task);
+    sq_status_t t = square_jacobian_solve_factored(f, R_ONE, zero, qd_self);
+    if (s != SQ_OK || t != SQ_OK) {
+        zero_qdot(qd_task, f->n);
+        zero_qdot(qd_self, f->n);
+        return s != SQ_OK ? s : t;
+    }
+    return SQ_OK;
+}
+
+real_t square_jacobian_det(const mat_t *j, const mat_t *jd, const mat_t *jdd, real_t eps, int task_dim, int k)
+{
+    if (j == NULL || !task_ok(task_dim) || j->rows < task_dim || j->cols != task_dim + 1 || k < 1 || k > j->cols) {
+        return R_ZERO;
+    }
+    real_t half_e2 = r_mul(R(0.5), r_mul(eps, eps));
+    int col[LU_MAX_N];
+    for (int c = 0, i = 0; i < j->cols; i++) {
+        if (i != k - 1) {
+            col[c++] = i;
+        }
+    }
+    real_t m[LU_MAX_N][LU_MAX_N];
+    for (int r = 0; r < task_dim; r++) {
+        for (int c = 0; c < task_dim; c++) {
+            m[r][c] = j->a[r][col[c]];
+        }
+    }
+    if (jd != NULL) {
+        for (int r = 0; r < task_dim; r++) {
+            for (int c = 0; c < task_dim; c++) {
+                m[r][c] = r_mac(jd->a[r][col[c]], eps, m[r][c]);
+            }
+        }
+    }
+    if (jdd != NULL) {
+        for (int r = 0; r < task_dim; r++) {
+            for (int c = 0; c < task_dim; c++) {
+                m[r][c] = r_mac(jdd->a[r][col[c]], half_e2, m[r][c]);
+            }
+        }
+    }
+    return linalg_det_inplace(m, task_dim);
+}

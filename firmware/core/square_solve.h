@@ -66,6 +66,24 @@ sq_status_t square_jacobian_solve_factored(const sq_factor_t *f, real_t qdot_k, 
 sq_status_t square_jacobian_solve(const mat_t *j, int task_dim, int k, real_t qdot_k, const real_t *v, real_t det_min,
                                   real_t *qdot, real_t *det_out);
 
+/**
+ * The solve is linear in the fixed joint's rate: q̇(θ̇_k) = a + θ̇_k·s with
+ * a = the solve for (V, θ̇_k = 0) (qd_task) and s = the solve for (0, 1)
+ * (qd_self: the self-motion per rad/s of joint k, s_k = 1, a_k = 0). Two
+ * triangular solves give every rate's q̇ (rad/s; s in rad/s per rad/s).
+ * Returns the factor's status (both zeroed unless SQ_OK), or SQ_BAD_INPUT.
+ */
+sq_status_t square_jacobian_basis(const sq_factor_t *f, const real_t *v, real_t *qd_task, real_t *qd_self);
+
+/**
+ * det J_sq(ε) of the square Jacobian (task rows, column k removed, as
+ * square_jacobian_factor) of J(ε) = j + ε·jd + ½ε²·jdd; jd and jdd may be
+ * NULL (then det J_sq of j, equal to square_jacobian_factor's f.det). For
+ * the look-ahead's second-order J along a self-motion (kinematics_motion).
+ * 0 on bad sizes.
+ */
+real_t square_jacobian_det(const mat_t *j, const mat_t *jd, const mat_t *jdd, real_t eps, int task_dim, int k);
+
 /** "ok", "singular", "bad input". */
 const char *square_solve_strerror(sq_status_t s);
 

@@ -85,11 +85,14 @@ typedef struct {
     real_t v[6];
     real_t lo, hi;           /* the hierarchy's rate window */
     real_t b[7], c[7];       /* task part and self-motion for the path scaling */
+    real_t qd_task[7], qd_self[7]; /* the rate basis of the square solve (square_jacobian_basis) */
     bool need_lookahead;
+    bool lookahead_det;      /* S/JVEM weighted: the look-ahead's |det J_sq| too */
 } step_fixture_t;
 
 static redundancy_params_t g_params;
 static int g_step_errors;
+static int g_step_det; /* configurations whose step weighted S/JVEM (look-ahead |det J_sq| computed) */
 
 static void make_fixture(const chain_model_t *m, const real_t *q, const kin_state_t *ks, step_fixture_t *fx)
 {
@@ -129,8 +132,11 @@ static void make_fixture(const chain_model_t *m, const real_t *q, const kin_stat
     }
     fx->lo = tm.hier.window_lo_rad_s;
     fx->hi = tm.hier.window_hi_rad_s;
-    fx->need_lookahead = tm.hier.kinematics_passes >= p->candidates;
+    fx->need_lookahead = tm.hier.kinematics_passes >= 1;
+    fx->lookahead_det = tm.hier.lookahead_det;
+    g_step_det += fx->lookahead_det ? 1 : 0;
     real_t zero6[6] = {R_ZERO, R_ZERO, R_ZERO, R_ZERO, R_ZERO, R_ZERO};
+    (void)square_jacobian_basis(&fx->sq, fx->v, fx->qd_task, fx->qd_self);
     (void)square_jacobian_solve_factored(&fx->sq, R_ZERO, fx->v, fx->b);
     (void)square_jacobian_solve_factored(&fx->sq, tm.hier.theta_rate_rad_s, zero6, fx->c);
 }
@@ -178,9 +184,12 @@ static void step_op(int op, const chain_model_t *m, const real_t *q, const kin_s
     case OP_STEP_LOOKAHEAD: {
         strategy_ctx_t ctx;
         fill_ctx(m, q, ks, fx, &ctx);
+        ctx.qd_task = fx->qd_task; /* as hierarchy_select hands them on */
+        ctx.qd_self = fx->qd_self;
         strategy_candidate_t cand[REDUNDANCY_MAX_CANDIDATES];
         int passes;
-        (void)hierarchy_candidates(&ctx, fx->lo, fx->hi, g_params.candidates, fx->need_lookahead, cand, &passes);
+        unsigned need = fx->need_lookahead ? STRATEGY_NEEDS_POTENTIAL | (fx->lookahead_det ? STRATEGY_NEEDS_DET : 0u) : 0u;
+        (void)hierarchy_candidates(&ctx, fx->lo, fx->hi, g_params.candidates, need, cand, &passes);
         sink = cand[0].det_h;
         break;
     }
@@ -262,17 +271,54 @@ static double time_core(int op, const chain_model_t *m, const real_t *q, const k
     return scratch[nb / 2];
 }
 
+/*
+ * The ratios the issue asks for, robust to the machine's load drifting
+ * during the run: the full step and KDL's pinv and pinv_givens timed in
+ * interleaved blocks (the same BLOCK configurations, one after the other),
+ * the ratio taken per block, the median over blocks and passes.
+ */
+static void time_interleaved(const chain_model_t *m, const real_t *q, const double *qd, const kin_state_t *ks,
+                             const step_fixture_t *fx, int nconf, double *scratch, double *r_pinv,
+                             double *r_givens)
+{
+    int nb = 0;
+    double *rp = scratch;
+    double *rg = scratch + (size_t)(nconf / BLOCK + 1) * PASSES;
+    for (int p = 0; p < PASSES; p++) {
+        for (int c0 = 0; c0 + BLOCK <= nconf; c0 += BLOCK) {
+            double t0 = now_ns();
+            for (int c = c0; c < c0 + BLOCK; c++) {
+                step_op(OP_STEP, m, q + (size_t)c * 7, ks + c, fx + c);
+            }
+            double step = (now_ns() - t0) / BLOCK;
+            double pinv, givens;
+            bk_kdl_time(BK_KDL_PINV, qd + (size_t)c0 * 7, BLOCK, twist, BLOCK, 1, &pinv);
+            bk_kdl_time(BK_KDL_PINV_GIVENS, qd + (size_t)c0 * 7, BLOCK, twist, BLOCK, 1, &givens);
+            rp[nb] = pinv / step;
+            rg[nb] = givens / step;
+            nb++;
+        }
+    }
+    qsort(rp, (size_t)nb, sizeof(double), cmp_double);
+    qsort(rg, (size_t)nb, sizeof(double), cmp_double);
+    *r_pinv = rp[nb / 2];
+    *r_givens = rg[nb / 2];
+}
+
 typedef struct {
     double core[N_CORE_OPS];
     double kdl[BK_KDL_N_OPS];
+    double ilv_pinv;   /* interleaved: median per-block kdl_pinv / full_step */
+    double ilv_givens; /* interleaved: median per-block kdl_pinv_givens / full_step */
     int step_errors; /* configurations where redundancy_step did not return RED_OK (safe stop) */
+    int step_det;    /* configurations where S/JVEM was weighted (look-ahead |det J_sq| on) */
 } figures_t;
 
 static void run_set(const chain_model_t *m, const double *qd, int nconf, figures_t *f)
 {
     real_t *q = malloc(sizeof(real_t) * 7 * (size_t)nconf);
     kin_state_t *ks = malloc(sizeof(kin_state_t) * (size_t)nconf);
-    double *scratch = malloc(sizeof(double) * (size_t)(nconf / BLOCK + 1) * PASSES);
+    double *scratch = malloc(sizeof(double) * (size_t)(nconf / BLOCK + 1) * PASSES * 2);
     step_fixture_t *fx = malloc(sizeof(step_fixture_t) * (size_t)nconf);
     if (!q || !ks || !scratch || !fx) {
         fprintf(stderr, "bench_kin: out of memory\n");
@@ -285,16 +331,19 @@ static void run_set(const chain_model_t *m, const double *qd, int nconf, figures
         kinematics_compute(m, q + (size_t)c * 7, KIN_REF_TOOL, &ks[c]);
     }
     g_step_errors = 0;
+    g_step_det = 0;
     for (int c = 0; c < nconf; c++) {
         make_fixture(m, q + (size_t)c * 7, ks + c, fx + c);
     }
     f->step_errors = g_step_errors;
+    f->step_det = g_step_det;
     for (int op = 0; op < N_CORE_OPS; op++) {
         f->core[op] = time_core(op, m, q, ks, fx, nconf, scratch);
     }
     for (int op = 0; op < BK_KDL_N_OPS; op++) {
         bk_kdl_time(op, qd, nconf, twist, BLOCK, PASSES, &f->kdl[op]);
     }
+    time_interleaved(m, q, qd, ks, fx, nconf, scratch, &f->ilv_pinv, &f->ilv_givens);
     free(q);
     free(ks);
     free(scratch);
@@ -313,8 +362,12 @@ static void print_set(const char *title, const figures_t *f)
     printf("  velocity solve vs KDL pinv_givens %.1fx, vs pinv %.1fx, vs wdls %.1fx\n",
            f->kdl[BK_KDL_PINV_GIVENS] / f->core[OP_VEL], f->kdl[BK_KDL_PINV] / f->core[OP_VEL],
            f->kdl[BK_KDL_WDLS] / f->core[OP_VEL]);
-    printf("  full step vs KDL pinv_givens %.2fx, vs pinv %.2fx (%d configurations stopped safely)\n",
-           f->kdl[BK_KDL_PINV_GIVENS] / f->core[OP_STEP], f->kdl[BK_KDL_PINV] / f->core[OP_STEP], f->step_errors);
+    printf("  full step vs KDL pinv_givens %.2fx, vs pinv %.2fx (%d configurations stopped safely, "
+           "%d with S/JVEM weighted)\n",
+           f->kdl[BK_KDL_PINV_GIVENS] / f->core[OP_STEP], f->kdl[BK_KDL_PINV] / f->core[OP_STEP], f->step_errors,
+           f->step_det);
+    printf("  full step vs KDL, interleaved blocks (median of per-block ratios): pinv_givens %.2fx, pinv %.2fx\n",
+           f->ilv_givens, f->ilv_pinv);
 }
 
 static void write_set(FILE *o, const figures_t *f, const char *sfx, int last)
@@ -326,8 +379,11 @@ static void write_set(FILE *o, const figures_t *f, const char *sfx, int last)
     fprintf(o, "  \"full_step_lookahead_ns%s\": %.1f,\n", sfx, f->core[OP_STEP_LOOKAHEAD]);
     fprintf(o, "  \"full_step_limits_ns%s\": %.1f,\n", sfx, f->core[OP_STEP_LIMITS]);
     fprintf(o, "  \"full_step_safe_stops%s\": %d,\n", sfx, f->step_errors);
+    fprintf(o, "  \"full_step_sjvem_weighted%s\": %d,\n", sfx, f->step_det);
     fprintf(o, "  \"full_step_vs_kdl_pinv_givens%s\": %.2f,\n", sfx, f->kdl[BK_KDL_PINV_GIVENS] / f->core[OP_STEP]);
     fprintf(o, "  \"full_step_vs_kdl_pinv%s\": %.2f,\n", sfx, f->kdl[BK_KDL_PINV] / f->core[OP_STEP]);
+    fprintf(o, "  \"full_step_vs_kdl_pinv_givens_interleaved%s\": %.2f,\n", sfx, f->ilv_givens);
+    fprintf(o, "  \"full_step_vs_kdl_pinv_interleaved%s\": %.2f,\n", sfx, f->ilv_pinv);
     fprintf(o, "  \"kin_fk_ns%s\": %.1f,\n", sfx, f->core[OP_FK]);
     fprintf(o, "  \"kin_jacobian_ns%s\": %.1f,\n", sfx, f->core[OP_JAC]);
     fprintf(o, "  \"kin_square_solve_ns%s\": %.1f,\n", sfx, f->core[OP_SQ]);

@@ -21,7 +21,11 @@ static void escape_prepare(strategy_state_t *s, const strategy_ctx_t *ctx)
     real_t dir[CHAIN_MAX_JOINTS];
     real_t qp[CHAIN_MAX_JOINTS];
     s->grad = R_ZERO;
-    if (square_jacobian_solve_factored(ctx->sq, R_ONE, zero, dir) != SQ_OK) {
+    if (ctx->qd_self != NULL) {
+        for (int i = 0; i < ctx->n; i++) {
+            dir[i] = ctx->qd_self[i]; /* the same solve, done once for the cycle */
+        }
+    } else if (square_jacobian_solve_factored(ctx->sq, R_ONE, zero, dir) != SQ_OK) {
         return;
     }
     for (int i = 0; i < ctx->n; i++) {
@@ -44,7 +48,7 @@ static real_t escape_cost(const strategy_state_t *s, const strategy_ctx_t *ctx, 
 
 const strategy_t strategy_escape = {
     .name = "escape",
-    .needs = 0,
+    .needs = STRATEGY_PREPARE_PASS,
     .init = NULL,
     .prepare = escape_prepare,
     .cost = escape_cost,

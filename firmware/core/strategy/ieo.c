@@ -10,6 +10,10 @@
  *       small on the WAM next to the rotors', and leaving it out keeps the
  *       cost one pass of cross products).
  * w = ieo_kinetic_weight (dimensionless).
+ * With the hierarchy's rate basis, prepare() takes T's coefficients in the
+ * rate once per cycle (T is quadratic in it; the link-COM velocities of the
+ * two basis vectors from kinematics_link_velocities, O(n) each); without
+ * it (the reference search) every candidate's T is computed from its q̇.
  */
 #include <stddef.h>
 
@@ -29,17 +33,61 @@ static real_t ieo_kinetic(const strategy_ctx_t *ctx, const real_t *qd)
     return r_mul(R(0.5), t);
 }
 
+/* T is a quadratic form in q̇ and q̇ = a + r·s is affine in the rate r, so T(r) = T0 + T1·r + T2·r²:
+ * with the hierarchy's basis (ctx->qd_task, qd_self) the link-COM velocities are taken once for a and
+ * once for s, not once per candidate (the same value up to rounding). */
+static void ieo_prepare(strategy_state_t *s, const strategy_ctx_t *ctx)
+{
+    s->has_coef = false;
+    if (ctx->qd_task == NULL || ctx->qd_self == NULL) {
+        return;
+    }
+    const chain_model_t *m = ctx->model;
+    real_t t0 = R_ZERO;
+    real_t t1 = R_ZERO;
+    real_t t2 = R_ZERO;
+    /* the link velocities of a and of s, one O(n) pass each */
+    vec3_t wa[CHAIN_MAX_JOINTS + 1];
+    vec3_t oa[CHAIN_MAX_JOINTS + 1];
+    vec3_t ws[CHAIN_MAX_JOINTS + 1];
+    vec3_t os[CHAIN_MAX_JOINTS + 1];
+    kinematics_link_velocities(ctx->ks, ctx->qd_task, wa, oa);
+    kinematics_link_velocities(ctx->ks, ctx->qd_self, ws, os);
+    for (int i = 1; i <= ctx->n; i++) {
+        vec3_t r = vec3_sub(dynamics_link_com(m, ctx->ks, i), ctx->ks->frame[i].p);
+        vec3_t va = vec3_add(oa[i], vec3_cross(wa[i], r));
+        vec3_t vs = vec3_add(os[i], vec3_cross(ws[i], r));
+        real_t mi = m->joint[i - 1].mass_kg;
+        real_t ii = m->joint[i - 1].rotor_inertia_kgm2;
+        real_t a = ctx->qd_task[i - 1];
+        real_t b = ctx->qd_self[i - 1];
+        t0 = r_add(t0, r_add(r_mul(mi, vec3_dot(va, va)), r_mul(ii, r_sq(a))));
+        t1 = r_add(t1, r_add(r_mul(mi, vec3_dot(va, vs)), r_mul(ii, r_mul(a, b))));
+        t2 = r_add(t2, r_add(r_mul(mi, vec3_dot(vs, vs)), r_mul(ii, r_sq(b))));
+    }
+    /* T = ½(t0 + 2·t1·r + t2·r²) */
+    s->coef[0] = r_mul(R(0.5), t0);
+    s->coef[1] = t1;
+    s->coef[2] = r_mul(R(0.5), t2);
+    s->has_coef = true;
+}
+
 static real_t ieo_cost(const strategy_state_t *s, const strategy_ctx_t *ctx, const strategy_candidate_t *c)
 {
-    (void)s;
     real_t u = c->has_lookahead ? c->potential_h : R_ZERO;
-    return r_add(u, r_mul(ctx->params->ieo_kinetic_weight, ieo_kinetic(ctx, c->qd)));
+    real_t t;
+    if (s->has_coef) {
+        t = r_mac(r_mac(s->coef[2], c->rate, s->coef[1]), c->rate, s->coef[0]);
+    } else {
+        t = ieo_kinetic(ctx, c->qd);
+    }
+    return r_add(u, r_mul(ctx->params->ieo_kinetic_weight, t));
 }
 
 const strategy_t strategy_ieo = {
     .name = "ieo",
-    .needs = STRATEGY_NEEDS_LOOKAHEAD,
+    .needs = STRATEGY_NEEDS_POTENTIAL,
     .init = NULL,
-    .prepare = NULL,
+    .prepare = ieo_prepare,
     .cost = ieo_cost,
 };

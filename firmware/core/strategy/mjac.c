@@ -31,10 +31,40 @@ static real_t mjac_cost(const strategy_state_t *s, const strategy_ctx_t *ctx, co
     return cost;
 }
 
+/* The same cost for all candidates: q_h,i = q_i + T_h·(a_i + r·s_i) is affine in the rate r, so
+ * x_i = x0_i + r·x1_i with one division per joint per cycle (not per candidate). */
+static void mjac_costs(const strategy_state_t *s, const strategy_ctx_t *ctx, const strategy_candidate_t *c, int nc,
+                       real_t *cost_out)
+{
+    (void)s;
+    const chain_model_t *m = ctx->model;
+    real_t x0[CHAIN_MAX_JOINTS];
+    real_t x1[CHAIN_MAX_JOINTS];
+    real_t x_on[CHAIN_MAX_JOINTS];
+    for (int i = 0; i < ctx->n; i++) {
+        real_t mid = r_mul(R(0.5), r_add(m->joint[i].q_max_rad, m->joint[i].q_min_rad));
+        real_t half = r_mul(R(0.5), r_sub(m->joint[i].q_max_rad, m->joint[i].q_min_rad));
+        real_t qh0 = r_mac(ctx->qd_task[i], ctx->lookahead_s, ctx->q[i]);
+        x0[i] = r_div(r_sub(qh0, mid), half);
+        x1[i] = r_div(r_mul(ctx->qd_self[i], ctx->lookahead_s), half);
+        x_on[i] = r_sub(R_ONE, r_div(ctx->params->mjac_margin_rad, half));
+    }
+    for (int j = 0; j < nc; j++) {
+        real_t cost = R_ZERO;
+        for (int i = 0; i < ctx->n; i++) {
+            real_t x = r_mac(c[j].rate, x1[i], x0[i]);
+            real_t over = r_max(R_ZERO, r_sub(r_abs(x), x_on[i]));
+            cost = r_add(cost, r_add(r_sq(x), r_mul(R(20.0), r_sq(over))));
+        }
+        cost_out[j] = cost;
+    }
+}
+
 const strategy_t strategy_mjac = {
     .name = "mjac",
     .needs = 0,
     .init = NULL,
     .prepare = NULL,
     .cost = mjac_cost,
+    .costs = mjac_costs,
 };

@@ -5,10 +5,12 @@
  *
  * Each cycle the hierarchy (hierarchy.h) tries a fixed number of candidate
  * rates θ̇_k of the pseudo-fixed joint k inside what its velocity and
- * acceleration limits allow in one period. Each candidate is evaluated once
- * with the square solve (square_solve.h) and, when an active strategy needs
- * it, with one kinematics pass at the look-ahead configuration
- * q_h = q + q̇·T_h. Every active strategy scores every candidate with its
+ * acceleration limits allow in one period. Each candidate's q̇ comes from
+ * the square solve (square_solve.h; two solves serve every candidate, by
+ * linearity in θ̇_k) and, when an active strategy needs it, its look-ahead
+ * values at q_h = q + q̇·T_h (hierarchy.h: one kinematics pass at the
+ * middle candidate and a second-order expansion along the self-motion, or
+ * one full pass per candidate in the reference search). Every active strategy scores every candidate with its
  * cost (lower is better); its θ_pre is the argmin (refined by a parabola
  * through the best three), and the hierarchy blends the strategies' rates by
  * their fuzzy weights. θ_pre = θ_k + θ̇_k·Δt.
@@ -57,6 +59,11 @@ typedef struct {
     real_t t_s;                /* controller time (s) */
     real_t dt_s;               /* control period (s) */
     real_t lookahead_s;        /* T_h (s) */
+    /* The square solve's linearity in the fixed joint's rate (square_jacobian_basis): a candidate's
+     * q̇ = qd_task + rate·qd_self. Set by the hierarchy for the fast search (issue 18); NULL in the
+     * reference search, where every candidate has its own solve and strategies use c->qd alone. */
+    const real_t *qd_task;     /* rad/s */
+    const real_t *qd_self;     /* rad/s per rad/s of the fixed joint */
 } strategy_ctx_t;
 
 /** One evaluated candidate rate of the fixed joint. */
@@ -65,7 +72,7 @@ typedef struct {
     bool ok;                           /* the square solve succeeded */
     real_t qd[CHAIN_MAX_JOINTS];       /* the full joint velocity (rad/s) */
     real_t q_h[CHAIN_MAX_JOINTS];      /* look-ahead configuration (rad) */
-    bool has_lookahead;                /* the fields below are filled */
+    bool has_lookahead;                /* the fields below are filled (those an active strategy needs) */
     real_t det_h;                      /* |det J_sq| at q_h */
     real_t potential_h;                /* potential energy at q_h (J) */
 } strategy_candidate_t;
@@ -75,11 +82,16 @@ typedef struct {
     real_t theta_ref_rad; /* reference captured at activation */
     real_t t0_s;          /* activation time */
     real_t grad;          /* a per-cycle quantity computed by prepare() */
+    real_t coef[3];       /* per-cycle coefficients of a cost quadratic in the rate (prepare()) */
+    bool has_coef;        /* coef is valid this cycle */
     bool active;
 } strategy_state_t;
 
 /** Needs flags. */
-#define STRATEGY_NEEDS_LOOKAHEAD 1u /* det_h and potential_h of every candidate */
+#define STRATEGY_NEEDS_POTENTIAL 1u /* potential_h of every candidate */
+#define STRATEGY_NEEDS_DET 4u       /* det_h of every candidate */
+#define STRATEGY_NEEDS_LOOKAHEAD (STRATEGY_NEEDS_POTENTIAL | STRATEGY_NEEDS_DET)
+#define STRATEGY_PREPARE_PASS 2u    /* prepare() spends one kinematics pass (counted in the telemetry) */
 
 typedef struct {
     const char *name;
@@ -90,6 +102,13 @@ typedef struct {
     void (*prepare)(strategy_state_t *s, const strategy_ctx_t *ctx);
     /** The cost of one candidate (lower is better, dimensionless unless the file says otherwise). */
     real_t (*cost)(const strategy_state_t *s, const strategy_ctx_t *ctx, const strategy_candidate_t *c);
+    /**
+     * May be NULL. The costs of all nc candidates at once (the same values as cost(), up to rounding),
+     * for strategies whose per-joint terms are affine in the rate: called only when ctx has the rate
+     * basis (ctx->qd_task / qd_self), so each joint's term is set up once per cycle, not per candidate.
+     */
+    void (*costs)(const strategy_state_t *s, const strategy_ctx_t *ctx, const strategy_candidate_t *c, int nc,
+                  real_t *cost_out);
 } strategy_t;
 
 /** The table (strategy_table.c) and its length. */
