@@ -226,14 +226,16 @@ static int lookahead_expand(const strategy_ctx_t *ctx, strategy_candidate_t *can
         kinematics_motion_links(&ks, d, &km); /* no J derivatives: the potential alone */
     }
     vec3_t g = dynamics_gravity_base(m);
-    real_t u0 = dynamics_potential_energy(m, &ks);
+    real_t u0 = R_ZERO; /* dynamics_potential_energy's sum, with the COMs the derivatives need anyway */
     real_t u1 = R_ZERO;
     real_t u2 = R_ZERO;
     for (int i = 1; i <= ctx->n; i++) {
         vec3_t v;
         vec3_t a;
-        kinematics_point_motion(&ks, &km, i, dynamics_link_com(m, &ks, i), &v, &a);
+        vec3_t com = dynamics_link_com(m, &ks, i);
+        kinematics_point_motion(&ks, &km, i, com, &v, &a);
         real_t mi = m->joint[i - 1].mass_kg;
+        u0 = r_sub(u0, r_mul(mi, vec3_dot(g, com)));
         u1 = r_sub(u1, r_mul(mi, vec3_dot(g, v)));
         u2 = r_sub(u2, r_mul(mi, vec3_dot(g, a)));
     }

@@ -157,10 +157,19 @@ static bool alpha_interval(real_t c, real_t b, real_t xlo, real_t xhi, real_t *l
     if (r_lt(r_abs(b), RED_TINY_RATE)) {
         return r_ge(c, xlo) && r_le(c, xhi);
     }
-    real_t a1 = r_div(r_sub(xlo, c), b);
-    real_t a2 = r_div(r_sub(xhi, c), b);
-    *lo = r_max(*lo, r_min(a1, a2));
-    *hi = r_min(*hi, r_max(a1, a2));
+    /* α ∈ [(xlo − c)/b, (xhi − c)/b] (ends swapped for b < 0); each division only when its bound can
+     * tighten the interval (compared as (x − c) against lo·b, hi·b: no division far from a limit) */
+    bool neg = r_lt(b, R_ZERO);
+    real_t num_lo = r_sub(neg ? xhi : xlo, c); /* the lower bound's numerator */
+    real_t num_hi = r_sub(neg ? xlo : xhi, c);
+    real_t blo = r_mul(*lo, b);
+    real_t bhi = r_mul(*hi, b);
+    if (neg ? r_lt(num_lo, blo) : r_gt(num_lo, blo)) {
+        *lo = r_max(*lo, r_div(num_lo, b));
+    }
+    if (neg ? r_gt(num_hi, bhi) : r_lt(num_hi, bhi)) {
+        *hi = r_min(*hi, r_div(num_hi, b));
+    }
     return true;
 }
 
