@@ -143,8 +143,8 @@ real_t square_jacobian_det(const mat_t *j, const mat_t *jd, const mat_t *jdd, re
         return R_ZERO;
     }
     real_t half_e2 = r_mul(R(0.5), r_mul(eps, eps));
-    int col[LU_MAX_N];
-    for (int c = 0, i = 0; i < j->cols; i++) {
+    int col[LU_MAX_N] = {0};
+    for (int c = 0, i = 0; i < j->cols && c < LU_MAX_N; i++) {
         if (i != k - 1) {
             col[c++] = i;
         }

@@ -6,12 +6,14 @@
  * cm_step_end).
  *
  * The cycle is redundancy_step() (trajectory sample → hierarchy: rule
- * memberships and the θ_pre search, one square solve per candidate rate plus
- * the look-ahead kinematics passes its strategies need → square solve of the
- * rest → limits as path scaling → set-points) with redundancy_params_default()
- * on the first redundancy vector's line (WAM 7, 6-D pose task), measured on
- * its last cycle, in mid-motion. Prints the number of square solves and
- * kinematics passes of that cycle; exit status 0 when the cycle succeeded.
+ * memberships and the θ_pre search, every candidate rate's q̇ from the
+ * cycle's two square solves, the look-ahead its strategies need from one
+ * kinematics pass and the J-dot expansion → the split of the rest → limits
+ * as path scaling → set-points) with redundancy_params_default() on the
+ * first redundancy vector's line (WAM 7, 6-D pose task), measured on its
+ * last cycle, in mid-motion. Prints the rates evaluated, the triangular
+ * solves and the kinematics passes of that cycle; exit status 0 when the
+ * cycle succeeded.
  */
 #include <string.h>
 
@@ -64,6 +66,8 @@ int main(void)
     semihost_put_int(v->cycles);
     semihost_puts("): ");
     semihost_put_int(tm.hier.solves);
+    semihost_puts(" rates from ");
+    semihost_put_int(tm.hier.back_substitutions);
     semihost_puts(" square solves, ");
     semihost_put_int(tm.hier.kinematics_passes);
     semihost_puts(" extra kinematics passes, rule ");

@@ -1,16 +1,19 @@
 /*
  * bench_redundancy - time of one redundancy-resolution cycle (redundancy_step:
  * trajectory sample, FK + Jacobian, square-Jacobian factor, singularity
- * measures, hierarchy search over the candidates with look-ahead kinematics,
- * split solves, path scaling) on the 7-DOF WAM, double build.
+ * measures, hierarchy search over the candidates with its look-ahead, the
+ * split, path scaling) on the 7-DOF WAM, double build, along the paper's
+ * line (bench_kin's full_step_ns times the same cycle on the KDL
+ * benchmark's configurations).
  *
  *   bench_redundancy OUT.json
  *
  * Runs the paper's line (52, 30, 67) → (−1, 25, 9) cm at 0.5 m/s with the
  * default hierarchy (config/controllers/default.ini) and a hold with the
  * explicit policy only (no look-ahead), PASSES times each; reports the median
- * over passes of the mean ns per cycle, and the square solves and kinematics
- * passes per cycle the telemetry counted. Writes a flat JSON fragment.
+ * over passes of the mean ns per cycle, and the rates evaluated, triangular
+ * solves and kinematics passes per cycle the telemetry counted. Writes a flat
+ * JSON fragment.
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -35,6 +38,7 @@ static double now_ns(void)
 typedef struct {
     double ns_per_cycle;
     double solves;
+    double back_subs;
     double passes;
     int cycles;
 } result_t;
@@ -50,10 +54,10 @@ static result_t bench(const chain_model_t *m, const redundancy_params_t *p, cons
 {
     static redundancy_state_t st;
     double t[PASSES];
-    result_t r = {0, 0, 0, cycles};
+    result_t r = {0, 0, 0, 0, cycles};
     for (int pass = 0; pass < PASSES; pass++) {
         redundancy_reset(&st, m, q0);
-        long solves = 0, kp = 0;
+        long solves = 0, kp = 0, bs = 0;
         double t0 = now_ns();
         for (int k = 0; k < cycles; k++) {
             redundancy_input_t in = {st.q_cmd, NULL, NULL, 0};
@@ -61,10 +65,12 @@ static result_t bench(const chain_model_t *m, const redundancy_params_t *p, cons
             redundancy_telemetry_t tm;
             (void)redundancy_step(m, p, tr, &st, &in, &sp, &tm);
             solves += tm.hier.solves;
+            bs += tm.hier.back_substitutions;
             kp += tm.hier.kinematics_passes;
         }
         t[pass] = (now_ns() - t0) / cycles;
         r.solves = (double)solves / cycles;
+        r.back_subs = (double)bs / cycles;
         r.passes = (double)kp / cycles;
     }
     qsort(t, PASSES, sizeof t[0], cmp);
@@ -107,10 +113,11 @@ int main(int argc, char **argv)
     pe.default_policy = strategy_find("explicit");
     result_t re = bench(&m, &pe, &hold, q0, 2000);
     printf("redundancy_step, 7-DOF WAM, double:\n");
-    printf("  line 0.5 m/s, rule hierarchy:  %8.0f ns/cycle, %.2f square solves, %.2f look-ahead kinematics passes\n",
-           rl.ns_per_cycle, rl.solves, rl.passes);
-    printf("  hold, explicit policy only:    %8.0f ns/cycle, %.2f square solves, %.2f kinematics passes\n",
-           re.ns_per_cycle, re.solves, re.passes);
+    printf("  line 0.5 m/s, rule hierarchy:  %8.0f ns/cycle, %.2f rates from %.2f square solves, %.2f look-ahead "
+           "kinematics passes\n",
+           rl.ns_per_cycle, rl.solves, rl.back_subs, rl.passes);
+    printf("  hold, explicit policy only:    %8.0f ns/cycle, %.2f rates from %.2f square solves, %.2f kinematics passes\n",
+           re.ns_per_cycle, re.solves, re.back_subs, re.passes);
     FILE *f = fopen(argv[1], "w");
     if (f == NULL) {
         perror(argv[1]);
@@ -118,9 +125,10 @@ int main(int argc, char **argv)
     }
     fprintf(f,
             "{\"redundancy_cycle_rule_ns\": %.0f, \"redundancy_cycle_rule_solves\": %.2f, "
-            "\"redundancy_cycle_rule_kin_passes\": %.2f, \"redundancy_cycle_explicit_ns\": %.0f, "
+            "\"redundancy_cycle_rule_kin_passes\": %.2f, \"redundancy_cycle_rule_back_substitutions\": %.2f, "
+            "\"redundancy_cycle_explicit_ns\": %.0f, "
             "\"redundancy_cycle_explicit_solves\": %.2f, \"redundancy_candidates\": %d}\n",
-            rl.ns_per_cycle, rl.solves, rl.passes, re.ns_per_cycle, re.solves, p.candidates);
+            rl.ns_per_cycle, rl.solves, rl.passes, rl.back_subs, re.ns_per_cycle, re.solves, p.candidates);
     fclose(f);
     return 0;
 }
