@@ -92,8 +92,42 @@ static void test_motion_vs_finite_difference(void **state)
             worst_va = fmax(worst_va, fabs((pp - 2 * p0 + pm) / (h * h) - r_to_double(a.x[r])));
         }
     }
-    print_message("kinematics_motion vs central differences: |dJ| %.2g, |d2J| %.2g, point v/a %.2g\n", worst1,
-                  worst2, worst_va);
+    /* the O(n) link velocities against the per-point sum over the joints, and the frames-only pass */
+    double worst_lv = 0, worst_fr = 0;
+    for (int t = 0; t < 50; t++) {
+        real_t q[7], qd[7];
+        for (int i = 0; i < 7; i++) {
+            double lo = r_to_double(m.joint[i].q_min_rad), hi = r_to_double(m.joint[i].q_max_rad);
+            q[i] = r_from_double(lo + (hi - lo) * urand(&s));
+            qd[i] = r_from_double(2 * urand(&s) - 1);
+        }
+        kin_state_t ks, kf;
+        assert_int_equal(kinematics_compute(&m, q, KIN_REF_TOOL, &ks), KIN_OK);
+        assert_int_equal(kinematics_compute_frames(&m, q, KIN_REF_TOOL, &kf), KIN_OK);
+        for (int i = 0; i <= 7; i++) {
+            for (int r = 0; r < 3; r++) {
+                worst_fr = fmax(worst_fr, fabs(r_to_double(ks.frame[i].p.x[r]) - r_to_double(kf.frame[i].p.x[r])));
+            }
+        }
+        for (int r = 0; r < 3; r++) {
+            worst_fr = fmax(worst_fr, fabs(r_to_double(ks.tool.p.x[r]) - r_to_double(kf.tool.p.x[r])));
+        }
+        vec3_t w[8], vo[8];
+        kinematics_link_velocities(&ks, qd, w, vo);
+        for (int i = 1; i <= 7; i++) {
+            vec3_t x = frame_apply(&ks.frame[i], vec3_make(R(0.02), R(-0.01), R(0.05)));
+            vec3_t vr = strategy_point_velocity(&ks, i, x, qd);
+            vec3_t v = vec3_add(vo[i], vec3_cross(w[i], vec3_sub(x, ks.frame[i].p)));
+            for (int r = 0; r < 3; r++) {
+                worst_lv = fmax(worst_lv, fabs(r_to_double(v.x[r]) - r_to_double(vr.x[r])));
+            }
+        }
+    }
+    print_message("kinematics_motion vs central differences: |dJ| %.2g, |d2J| %.2g, point v/a %.2g; link velocities "
+                  "vs the per-point sum %.2g m/s; frames-only pass vs the full one %.2g m\n",
+                  worst1, worst2, worst_va, worst_lv, worst_fr);
+    assert_true(worst_lv <= TOL(1e-12, 1e-5, 1e-4));
+    assert_true(worst_fr == 0.0);
     /* double: O(h²) truncation ~1e-8 and rounding ε/h² ~ 2e-8 */
     assert_true(worst1 <= TOL(1e-6, 2e-3, 2e-3));
     assert_true(worst2 <= TOL(1e-5, 5e-2, 5e-2));
