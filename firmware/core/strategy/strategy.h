@@ -60,8 +60,10 @@ typedef struct {
     real_t dt_s;               /* control period (s) */
     real_t lookahead_s;        /* T_h (s) */
     /* The square solve's linearity in the fixed joint's rate (square_jacobian_basis): a candidate's
-     * q̇ = qd_task + rate·qd_self. Set by the hierarchy for the fast search (issue 18); NULL in the
-     * reference search, where every candidate has its own solve and strategies use c->qd alone. */
+     * q̇ = qd_task + rate·qd_self. A caller of hierarchy_select passes both (redundancy_step does) or
+     * NULL (the hierarchy then takes them itself); the hierarchy hands them on to the strategies for the
+     * fast search (issue 18), and NULL in the reference search (params->search_reference), where every
+     * candidate has its own solve and strategies use c->qd alone. */
     const real_t *qd_task;     /* rad/s */
     const real_t *qd_self;     /* rad/s per rad/s of the fixed joint */
 } strategy_ctx_t;
