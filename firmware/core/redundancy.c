@@ -38,6 +38,7 @@ void redundancy_params_default(redundancy_params_t *p)
     p->fixed_rate_frac = R(0.5);
     p->fixed_accel_frac = R(0.5);
     p->theta_pre_step_max_rad = R(0.004);
+    p->search_reference = false;
     p->mode = HIER_MODE_RULE;
     p->free_strategy = strategy_find("ieo");
     p->default_policy = strategy_find("hold");
@@ -116,11 +117,10 @@ void redundancy_reset(redundancy_state_t *st, const chain_model_t *m, const real
     hierarchy_reset(&st->hier);
 }
 
-static vec3_t clamp_norm(vec3_t v, real_t max)
-{
-    real_t n = vec3_norm(v);
-    return r_gt(n, max) ? vec3_scale(v, r_div(max, n)) : v;
-}
+/* v clamped to the norm max, n = |v| (known by the caller). */
+static vec3_t clamp_norm_n(vec3_t v, real_t n, real_t max) { return r_gt(n, max) ? vec3_scale(v, r_div(max, n)) : v; }
+
+static vec3_t clamp_norm(vec3_t v, real_t max) { return clamp_norm_n(v, vec3_norm(v), max); }
 
 /* The fallback when singularity_measure refuses: w = sqrt(det(J_t·J_tᵀ)) over the task rows. */
 static void measure_fallback(const kin_state_t *ks, int task_dim, int k, sing_measures_t *ms)
@@ -149,13 +149,6 @@ static void measure_fallback(const kin_state_t *ks, int task_dim, int k, sing_me
     ms->det_square = R_ZERO;
 }
 
-typedef struct {
-    real_t alpha;      /* scale of the task part */
-    real_t self_scale; /* scale of the self-motion (1 unless it alone breaks a limit) */
-    int joint;
-    redundancy_limit_t reason;
-    bool accel_violation;
-} scale_t;
 
 /* Intersects [*lo, *hi] with the α-interval where c + α·b lies in [xlo, xhi];
  * returns false when no α can satisfy it (|b| tiny and c outside). */
@@ -164,11 +157,28 @@ static bool alpha_interval(real_t c, real_t b, real_t xlo, real_t xhi, real_t *l
     if (r_lt(r_abs(b), RED_TINY_RATE)) {
         return r_ge(c, xlo) && r_le(c, xhi);
     }
-    real_t a1 = r_div(r_sub(xlo, c), b);
-    real_t a2 = r_div(r_sub(xhi, c), b);
-    *lo = r_max(*lo, r_min(a1, a2));
-    *hi = r_min(*hi, r_max(a1, a2));
+    /* α ∈ [(xlo − c)/b, (xhi − c)/b] (ends swapped for b < 0); each division only when its bound can
+     * tighten the interval (compared as (x − c) against lo·b, hi·b: no division far from a limit) */
+    bool neg = r_lt(b, R_ZERO);
+    real_t num_lo = r_sub(neg ? xhi : xlo, c); /* the lower bound's numerator */
+    real_t num_hi = r_sub(neg ? xlo : xhi, c);
+    real_t blo = r_mul(*lo, b);
+    real_t bhi = r_mul(*hi, b);
+    if (neg ? r_lt(num_lo, blo) : r_gt(num_lo, blo)) {
+        *lo = r_max(*lo, r_div(num_lo, b));
+    }
+    if (neg ? r_gt(num_hi, bhi) : r_lt(num_hi, bhi)) {
+        *hi = r_min(*hi, r_div(num_hi, b));
+    }
     return true;
+}
+
+/* min(vmax, room/Δt, sqrt(brake2)), the division and the square root taken only when they can be
+ * the smallest (room < vmax·Δt, brake2 < the bound so far squared; far from a limit neither is). */
+static real_t braking_bound(real_t vmax, real_t room, real_t dt, real_t brake2)
+{
+    real_t v = r_lt(room, r_mul(vmax, dt)) ? r_min(vmax, r_div(room, dt)) : vmax;
+    return r_lt(brake2, r_mul(v, v)) ? r_min(v, r_sqrt(brake2)) : v;
 }
 
 /* The velocity bounds of joint i: [−vneg, vpos] (rad/s), from the velocity
@@ -180,8 +190,8 @@ static void velocity_bounds(const chain_joint_t *jt, const redundancy_params_t *
     real_t vmax = r_mul(p->limit_velocity_frac, jt->qd_max_rad_s);
     real_t room_hi = r_max(R_ZERO, r_sub(r_sub(jt->q_max_rad, p->limit_position_margin_rad), q));
     real_t room_lo = r_max(R_ZERO, r_sub(q, r_add(jt->q_min_rad, p->limit_position_margin_rad)));
-    *vpos = r_min(vmax, r_min(r_sqrt(r_mul(r_add(acc, acc), room_hi)), r_div(room_hi, p->period_s)));
-    *vneg = r_min(vmax, r_min(r_sqrt(r_mul(r_add(acc, acc), room_lo)), r_div(room_lo, p->period_s)));
+    *vpos = braking_bound(vmax, room_hi, p->period_s, r_mul(r_add(acc, acc), room_hi));
+    *vneg = braking_bound(vmax, room_lo, p->period_s, r_mul(r_add(acc, acc), room_lo));
 }
 
 /*
@@ -191,10 +201,10 @@ static void velocity_bounds(const chain_joint_t *jt, const redundancy_params_t *
  * the self-motion alone breaks a velocity/position bound, α = 0 and the
  * self-motion is scaled down instead.
  */
-static scale_t path_scale(const chain_model_t *m, const redundancy_params_t *p, const real_t *q, const real_t *c,
+redundancy_scale_t redundancy_path_scale(const chain_model_t *m, const redundancy_params_t *p, const real_t *q, const real_t *c,
                           const real_t *b, const real_t *qd_prev)
 {
-    scale_t s = {R_ONE, R_ONE, 0, RED_LIMIT_NONE, false};
+    redundancy_scale_t s = {R_ONE, R_ONE, 0, RED_LIMIT_NONE, false};
     real_t lo = R_ZERO;
     real_t hi = R_ONE;
     bool feasible = true;
@@ -341,8 +351,8 @@ redundancy_error_t redundancy_step(const chain_model_t *m, const redundancy_para
     vec3_t lin = ref.v_m_s;
     vec3_t ang = ref.w_rad_s;
     if (p->scheme == SCHEME_CLOSED_LOOP) {
-        lin = vec3_mac(clamp_norm(ep, p->error_clamp_m), p->gain_pos_1_s, lin);
-        ang = vec3_mac(clamp_norm(er, p->error_clamp_rad), p->gain_rot_1_s, ang);
+        lin = vec3_mac(clamp_norm_n(ep, tm->pos_error_m, p->error_clamp_m), p->gain_pos_1_s, lin);
+        ang = vec3_mac(clamp_norm_n(er, tm->rot_error_rad, p->error_clamp_rad), p->gain_rot_1_s, ang);
     }
     for (int r = 0; r < 3; r++) {
         v[r] = lin.x[r];
@@ -364,8 +374,15 @@ redundancy_error_t redundancy_step(const chain_model_t *m, const redundancy_para
         return finish(sqs == SQ_SINGULAR ? RED_ERR_SINGULAR : RED_ERR_BAD_INPUT, st, p, tm);
     }
 
+    /* ---- the square solve's rate basis: q̇(θ̇_k) = a + θ̇_k·s, two solves for the whole cycle ---- */
+    real_t qd_task[CHAIN_MAX_JOINTS];
+    real_t qd_self[CHAIN_MAX_JOINTS];
+    bool basis = !p->search_reference && square_jacobian_basis(&f, v, qd_task, qd_self) == SQ_OK;
+
     /* ---- θ_pre: the hierarchy's rate for the fixed joint ---- */
     strategy_ctx_t ctx;
+    ctx.qd_task = basis ? qd_task : NULL;
+    ctx.qd_self = basis ? qd_self : NULL;
     ctx.model = m;
     ctx.params = p;
     ctx.n = n;
@@ -398,13 +415,25 @@ redundancy_error_t redundancy_step(const chain_model_t *m, const redundancy_para
     real_t b[CHAIN_MAX_JOINTS];
     real_t c[CHAIN_MAX_JOINTS];
     real_t zero6[6] = {R_ZERO, R_ZERO, R_ZERO, R_ZERO, R_ZERO, R_ZERO};
-    if (square_jacobian_solve_factored(&f, R_ZERO, v, b) != SQ_OK ||
-        square_jacobian_solve_factored(&f, tm->hier.theta_rate_rad_s, zero6, c) != SQ_OK) {
-        hold_setpoints(m, st, sp);
-        return finish(RED_ERR_SINGULAR, st, p, tm);
+    if (basis) {
+        /* b = a, c = θ̇_k·s: the same two solves as below, by linearity */
+        real_t rate = tm->hier.theta_rate_rad_s;
+        for (int i = 0; i < n; i++) {
+            b[i] = qd_task[i];
+            c[i] = r_mul(rate, qd_self[i]);
+        }
+        c[k - 1] = rate;
+        tm->hier.back_substitutions += 2;
+    } else {
+        if (square_jacobian_solve_factored(&f, R_ZERO, v, b) != SQ_OK ||
+            square_jacobian_solve_factored(&f, tm->hier.theta_rate_rad_s, zero6, c) != SQ_OK) {
+            hold_setpoints(m, st, sp);
+            return finish(RED_ERR_SINGULAR, st, p, tm);
+        }
+        tm->hier.back_substitutions += 2;
     }
     tm->hier.solves += 2;
-    scale_t sc = path_scale(m, p, st->q_cmd, c, b, st->qd_cmd);
+    redundancy_scale_t sc = redundancy_path_scale(m, p, st->q_cmd, c, b, st->qd_cmd);
     tm->path_scale = sc.alpha;
     tm->scale_joint = sc.joint;
     tm->scale_reason = sc.reason;
