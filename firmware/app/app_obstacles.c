@@ -42,6 +42,7 @@ int app_obstacles_stage(app_obstacles_t *o, int32_t scene_id, int n, const app_o
         return -1;
     }
     coll_shape_t tmp[APP_MAX_OBSTACLES];
+    memset(tmp, 0, sizeof tmp);
     for (int k = 0; k < n; k++) {
         const app_obstacle_spec_t *sp = &spec[k];
         double n2 = 0;

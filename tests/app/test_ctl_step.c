@@ -112,16 +112,23 @@ static void test_step_reads_controls_sends(void **state)
     step_rig_t *r = rig_new(10.0);
     ctl_t *c = &r->c;
     int n = r->S.model.n_joints;
+    /* enable waits for every puck to confirm MODE = torque (the handshake runs in the first cycles) */
+    int k0 = 0;
+    while (c->app.sup.state != SUP_HOLD && k0 < 10) {
+        assert_false(rig_step(r));
+        k0++;
+    }
     assert_int_equal(c->app.sup.state, SUP_HOLD);
+    assert_true(k0 >= 1 && k0 <= 3);
     uint64_t tf0 = r->pk.stats.torque_frames;
     for (int k = 0; k < 20; k++) {
         assert_false(rig_step(r));
     }
-    assert_int_equal(c->wb.stats.cycles, 20);
-    assert_int_equal(c->wb.stats.replies, 20 * n);
+    assert_int_equal(c->wb.stats.cycles, 20 + k0);
+    assert_int_equal(c->wb.stats.replies, (20 + k0) * n);
     assert_int_equal(c->wb.stats.lost_replies, 0);
     assert_int_equal(r->pk.stats.torque_frames - tf0, (uint64_t)(20 * torque_groups(&r->S.bus)));
-    assert_int_equal(c->app.cycle, 20);
+    assert_int_equal(c->app.cycle, 20 + k0);
     assert_int_equal(c->app.sup.state, SUP_HOLD);
     /* read: the measured joints are the world's (within an encoder count) */
     for (int j = 0; j < n; j++) {

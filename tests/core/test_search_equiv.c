@@ -350,7 +350,10 @@ static void test_walk_default(void **state)
     assert_true(ni >= 10);
     assert_true(d.rate <= TOL(1e-6, 2e-3, 5e-3));
     assert_true(d.theta <= TOL(1e-8, 1e-5, 2e-5));
-    assert_true(d.qd <= TOL(1e-6, 2e-3, 5e-3));
+    /* Q12.20: both searches round, and a cycle may pick the neighbouring rate in the same window
+     * (0.016 rad/s wide): q̇ then differs by up to about the window (0.0089 rad/s measured with
+     * default.ini's gain 10 1/s and 0.8 of the velocity limits) */
+    assert_true(d.qd <= TOL(1e-6, 2e-3, 1.5e-2));
     assert_true(dc.det_h <= TOL(1e-6, 1e-3, 5e-2));
     assert_true(dc.u_h <= TOL(1e-6, 1e-3, 5e-3));
     /* S/JVEM with its determinant term weighted everywhere: the look-ahead |det J_sq| decides */

@@ -216,11 +216,13 @@ def hubo():
           len(rescued) >= 1 and all(x["r_final_m"] <= 0.6875 + 1e-3 for x in moved),
           "%d rescued; moved %d, shoulder-wrist distance after the move %s m" %
           (len(rescued), len(moved), ", ".join("%.4f" % x["r_final_m"] for x in moved)))
+    # info records (severity 0: a cancelled queue, a refused command) are not faults
+    real_faults = [f for f in r["faults"] if f.get("severity", 2) > 0]
     check("hubo_debris pelvis runs fault-free, within limits",
-          not r["faults"] and r["max_joint_velocity_ratio"] <= 1.0 and r["min_joint_limit_margin_rad"] > 0 and
+          not real_faults and r["max_joint_velocity_ratio"] <= 1.0 and r["min_joint_limit_margin_rad"] > 0 and
           r["overruns"] == 0 and r["status"] == "completed",
-          "faults %d, velocity %.2f of the limit, margin %.3f rad, pelvis tracking max %.1f mm" %
-          (len(r["faults"]), r["max_joint_velocity_ratio"], r["min_joint_limit_margin_rad"],
+          "faults %d (%d info records), velocity %.2f of the limit, margin %.3f rad, pelvis tracking max %.1f mm" %
+          (len(real_faults), len(r["faults"]) - len(real_faults), r["max_joint_velocity_ratio"], r["min_joint_limit_margin_rad"],
            r["pelvis_track_max_m"] * 1e3))
     check("hubo_debris reports the common keys", all(k in r for k in (
         "path_rms_mm", "path_max_mm", "duration_s", "cycles", "overruns", "jitter_p99_us", "max_joint_velocity_ratio",
