@@ -206,6 +206,143 @@ static void test_rule_transitions(void **state)
     }
 }
 
+/* Fuzzy against crisp on the same run: the same parameters with every band set to 0 (the crisp
+ * rule, hierarchy.h), over the run (its only event is the border crossing):
+ *   - the largest per-cycle change of any commanded joint rate, max |q̇_i(k+1) − q̇_i(k)|: the
+ *     rate window (a·Δt) sets it in both, fuzzy and crisp alike (measured: equal, 8.0e-3 rad/s
+ *     per cycle in the rule mode), so it cannot tell them apart and is only reported;
+ *   - the largest change of that change, max |Δ²q̇_i| (the jerk of the set-point): the crisp rule
+ *     steps the rate's slope from 0 to a·Δt in one cycle; the fuzzy blend ramps it. Asserted:
+ *     fuzzy <= 0.85 × crisp in the rule mode (measured 6.12e-3 vs 8.00e-3, ratio 0.765). The
+ *     window alone would allow up to 2·a·Δt, so this is the blend's doing, not a clamp's.
+ *   - the geometric mode (Policy 1 -> 2 across the azimuth border) is reported, not asserted: there
+ *     the fuzzy blend is NOT smoother in the other joints' rates (measured 2.18e-2 vs 1.22e-2 rad/s
+ *     per cycle; the blend mixes the sine's rate in while the tool moves, see docs/redundancy.md). */
+static void crisp_of(redundancy_params_t *p)
+{
+    p->torque_band_nm = R_ZERO;
+    p->proximity_band_m = R_ZERO;
+    p->sjvem_velocity_band_frac = R_ZERO;
+    p->sjvem_det_band = R_ZERO;
+    p->mjac_band_rad = R_ZERO;
+    p->escape_w_band = R_ZERO;
+    for (int i = 0; i < p->n_regions; i++) {
+        p->region[i].band_m = R_ZERO;
+    }
+}
+
+typedef struct {
+    double max_qd_step;  /* max_k max_i |q̇_i(k+1) − q̇_i(k)| (rad/s per cycle) */
+    double max_qd_jerk;  /* max_k max_i |second difference of q̇_i| (rad/s per cycle²) */
+    double max_th_step;  /* the fixed joint's |Δθ̇_pre| per cycle */
+    int blended;
+    int fails;
+} smooth_t;
+
+static smooth_t run_smooth(const chain_model_t *m, const redundancy_params_t *p, const traj_t *tr, const real_t *q0,
+                           double seconds, tau_fn tf)
+{
+    static redundancy_state_t st;
+    smooth_t c;
+    memset(&c, 0, sizeof c);
+    redundancy_reset(&st, m, q0);
+    double prev[CHAIN_MAX_JOINTS] = {0}, prev_d[CHAIN_MAX_JOINTS] = {0};
+    int steps = (int)(seconds / r_to_double(p->period_s) + 0.5);
+    for (int k = 0; k < steps; k++) {
+        real_t qm[CHAIN_MAX_JOINTS];
+        memcpy(qm, st.q_cmd, sizeof qm);
+        real_t tau[CHAIN_MAX_JOINTS] = {R_ZERO};
+        redundancy_input_t in = {qm, NULL, NULL, 0};
+        if (tf != NULL) {
+            tf(r_to_double(st.t_s), tau);
+            in.tau_ext_nm = tau;
+        }
+        redundancy_setpoint_t sp;
+        redundancy_telemetry_t tm;
+        if (redundancy_step(m, p, tr, &st, &in, &sp, &tm) != RED_OK) {
+            c.fails++;
+            continue;
+        }
+        int mid = 0;
+        for (int i = 0; i < strategy_count; i++) {
+            double w = r_to_double(tm.hier.weight[i]);
+            mid += (w > 0.02 && w < 0.98);
+        }
+        c.blended += mid >= 2;
+        for (int i = 0; i < m->n_joints; i++) {
+            double v = r_to_double(sp.qd[i]);
+            double d = v - prev[i];
+            if (k >= 1) {
+                c.max_qd_step = fmax(c.max_qd_step, fabs(d));
+                if (i == p->fixed_joint - 1) {
+                    c.max_th_step = fmax(c.max_th_step, fabs(d));
+                }
+            }
+            if (k >= 2) {
+                c.max_qd_jerk = fmax(c.max_qd_jerk, fabs(d - prev_d[i]));
+            }
+            prev[i] = v;
+            prev_d[i] = d;
+        }
+    }
+    return c;
+}
+
+static void smooth_report(const char *name, const smooth_t *f, const smooth_t *c, double a_dt)
+{
+    printf("  %s: max |d qdot| fuzzy %.4e crisp %.4e rad/s/cycle (ratio %.3f), fixed joint %.4e / %.4e (a*dt "
+           "%.4e), max |d2 qdot| %.4e / %.4e, blended cycles %d / %d\n",
+           name, f->max_qd_step, c->max_qd_step, f->max_qd_step / c->max_qd_step, f->max_th_step, c->max_th_step,
+           a_dt, f->max_qd_jerk, c->max_qd_jerk, f->blended, c->blended);
+}
+
+static void test_fuzzy_smoother_than_crisp(void **state)
+{
+    (void)state;
+    /* 1. the rule mode: the torque ramp through the FCC/OA threshold and back */
+    chain_model_t m;
+    ts_load_robot("wam7", &m);
+    redundancy_params_t pf, pc;
+    char err[256];
+    assert_int_equal(controller_config_load("config/controllers/default.ini", &pf, err, sizeof err), 0);
+    pc = pf;
+    crisp_of(&pc);
+    real_t q0[7] = {R(0.3), R(0.6), R(0.0), R(1.6), R(-0.3), R(0.7), R(0.2)};
+    frame_t pose;
+    assert_int_equal(kinematics_fk(&m, q0, &pose), KIN_OK);
+    traj_t tr;
+    assert_int_equal(traj_hold(&tr, &pose, R(10.0)), TRAJ_OK);
+    double a_dt = r_to_double(pf.fixed_accel_frac) * r_to_double(m.joint[2].qdd_max_rad_s2) * r_to_double(pf.period_s);
+    smooth_t f = run_smooth(&m, &pf, &tr, q0, 2.5, tau_ramp);
+    smooth_t c = run_smooth(&m, &pc, &tr, q0, 2.5, tau_ramp);
+    smooth_report("rule mode, torque ramp", &f, &c, a_dt);
+    assert_int_equal(f.fails + c.fails, 0);
+    /* the crisp switch reaches the window's full slope step; the fuzzy one stays under it by the margin */
+    assert_true(c.max_qd_jerk >= 0.95 * a_dt);
+    assert_true(f.max_qd_jerk <= 0.85 * c.max_qd_jerk);
+    assert_true(f.blended > 0);
+    assert_int_equal(c.blended, 0);
+    /* 2. the geometric mode: Policy 1 -> Policy 2 across the azimuth border */
+    assert_int_equal(controller_config_load("config/controllers/lau_wai_policies.ini", &pf, err, sizeof err), 0);
+    pc = pf;
+    crisp_of(&pc);
+    m.base.p.x[2] = R(0.346);
+    real_t seed[7] = {R(0.0), R(1.2), R(0.0), R(1.2), R(-1.2), R(1.2), R(0.0)};
+    frame_t fs;
+    assert_int_equal(kinematics_fk(&m, seed, &fs), KIN_OK);
+    frame_t a = {fs.R, vec3_make(R(0.72), R(0.0), R(0.135))};
+    frame_t b = {fs.R, vec3_make(R(0.0), R(0.55), R(0.235))};
+    real_t q1[7];
+    assert_int_equal(redundancy_solve_pose(&m, 6, 3, &a, seed, 60, R(1e-6), R(1e-5), q1), RED_OK);
+    assert_int_equal(traj_line(&tr, &a, &b, R(0.1), R(0.5), R(1.0), R(1.0), false), TRAJ_OK);
+    double dur = r_to_double(traj_duration(&tr)) + 0.2;
+    smooth_t f2 = run_smooth(&m, &pf, &tr, q1, dur, NULL);
+    smooth_t c2 = run_smooth(&m, &pc, &tr, q1, dur, NULL);
+    a_dt = r_to_double(pf.fixed_accel_frac) * r_to_double(m.joint[2].qdd_max_rad_s2) * r_to_double(pf.period_s);
+    smooth_report("geometric mode, policy border", &f2, &c2, a_dt);
+    assert_int_equal(f2.fails + c2.fails, 0);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -213,6 +350,7 @@ int main(void)
         cmocka_unit_test(test_region_distance),
         cmocka_unit_test(test_policy_experiment),
         cmocka_unit_test(test_rule_transitions),
+        cmocka_unit_test(test_fuzzy_smoother_than_crisp),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
