@@ -237,6 +237,11 @@ static void test_no_motion_when_satisfied(void **state)
     assert_int_equal(pelvis_opt_solve(&b, &c, &p, &cur, w, NULL, &res), PELVIS_OPT_BAD_INPUT);
 }
 
+/* "No point does better" (docs/humanoid.md): the 9^4 grid may not find a smaller violation than an
+ * INFEASIBLE verdict reports. No slack: measured, the optimiser beats the grid by >= 1.2e-4 m in
+ * double, float and fixed alike. */
+#define GRID_SLACK_M 0.0
+
 /* A random wrist point violating the shell at pelvis cur: in front of the robot, beyond r_max
  * (most) or inside r_min (every fifth). */
 static void random_violating_target(ts_rng_t *rng, const wb_body_t *b, const pelvis_constraint_t *c,
@@ -266,6 +271,7 @@ static void test_random_targets_satisfy_constraint(void **state)
     ts_rng_t rng;
     ts_rng_seed(&rng, 42);
     int ok = 0, infeasible = 0, margin_short = 0, n = 1000;
+    double worst_grid_gain = -1e9, min_grid_v = 1e9;
     double goal_tol = TOL(2e-4, 5e-4, 2e-3);
     for (int k = 0; k < n; k++) {
         wb_pelvis_t cur = pelvis_d(ts_rng_uniform(&rng, -0.02, 0.05), ts_rng_uniform(&rng, -0.05, 0.05),
@@ -322,13 +328,20 @@ static void test_random_targets_satisfy_constraint(void **state)
                     }
                 }
             }
-            assert_true(best_v >= r_to_double(res.violation_m) - 0.01);
+            worst_grid_gain = fmax(worst_grid_gain, r_to_double(res.violation_m) - best_v);
+            min_grid_v = fmin(min_grid_v, best_v);
+            assert_true(best_v > 0); /* no grid point satisfies the shell */
+            assert_true(best_v >= r_to_double(res.violation_m) - GRID_SLACK_M);
         }
     }
     print_message("pelvis_opt: %d ok (%d of them short of the margin at the box), %d infeasible of %d random "
                   "violating targets\n",
                   ok, margin_short, infeasible, n);
-    assert_true(ok >= n * 6 / 10);
+    print_message("pelvis_opt: infeasible verdicts: the 9^4 grid's least violation is at least %.3e m, and "
+                  "beats the optimiser's by at most %.3e m (allowed %.1e)\n",
+                  min_grid_v, worst_grid_gain, GRID_SLACK_M);
+    /* docs/humanoid.md: 995 OK, 5 infeasible (the float and fixed builds: the same) */
+    assert_true(ok >= 995);
     assert_true(margin_short <= n / 20);
 }
 
