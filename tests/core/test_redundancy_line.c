@@ -29,6 +29,8 @@ typedef struct {
     double t_run_s; /* controller time the run took */
     int max_solves;
     int fails;
+    double max_fixed_move_rad; /* max_k |q_fixed(k) − q_fixed(0)| of the set-points (the pseudo-fixed joint) */
+    double max_fixed_rate;     /* max_k |q̇_fixed(k)| of the set-points (rad/s) */
 } run_t;
 
 static frame_t pose_at(double x, double y, double z, const mat3_t *r)
@@ -62,7 +64,7 @@ static run_t run_line(const chain_model_t *m, const redundancy_params_t *p, cons
     int tail = 0;
     static redundancy_state_t st;
     redundancy_reset(&st, m, q0);
-    run_t r = {0, 0, 0, 0, 1e9, 1, 0, 0, 0, 0};
+    run_t r = {0, 0, 0, 0, 1e9, 1, 0, 0, 0, 0, 0, 0};
     double p0[3], u[3], len = 0;
     for (int i = 0; i < 3; i++) {
         p0[i] = r_to_double(from->p.x[i]);
@@ -98,6 +100,11 @@ static run_t run_line(const chain_model_t *m, const redundancy_params_t *p, cons
             r.max_solves = tm.hier.solves;
         }
         r.min_scale = fmin(r.min_scale, r_to_double(tm.path_scale));
+        {
+            int fj = p->fixed_joint - 1;
+            r.max_fixed_move_rad = fmax(r.max_fixed_move_rad, fabs(r_to_double(sp.q[fj]) - r_to_double(q0[fj])));
+            r.max_fixed_rate = fmax(r.max_fixed_rate, fabs(r_to_double(sp.qd[fj])));
+        }
         vec3_t tp = tool_of(m, sp.q);
         double d[3], along = 0, dev = 0;
         for (int i = 0; i < 3; i++) {
@@ -151,6 +158,9 @@ static run_t run_line(const chain_model_t *m, const redundancy_params_t *p, cons
     return r;
 }
 
+/* "θ3 never moved": |Δθ3| and |θ̇3| of every set-point within rounding of 0 */
+#define THETA3_TOL TOL(1e-12, 1e-7, 1e-6)
+
 static void wam4_setup(chain_model_t *m, redundancy_params_t *p, real_t *q0, frame_t *from, frame_t *to)
 {
     ts_load_robot("wam4", m);
@@ -191,6 +201,12 @@ static void test_wam4_line_fast(void **state)
     run_t r = run_line(&m, &p, &from, &to, 0.5, 1.0, 0, q0, false);
     report("wam4 closed loop 0.5 m/s", &r);
     assert_int_equal(r.fails, 0);
+    /* Policy 1 (hold) everywhere: θ3 never moved in the closed loop either (to rounding: measured
+     * 1.1e-18 rad in double, 0 in fixed point; a real motion of the hold is >= 1e-6 rad per cycle) */
+    printf("  closed loop theta3: max |q3 - q3(0)| %.3e rad, max |q3 rate| %.3e rad/s\n", r.max_fixed_move_rad,
+           r.max_fixed_rate);
+    assert_true(r.max_fixed_move_rad <= THETA3_TOL);
+    assert_true(r.max_fixed_rate <= THETA3_TOL);
     assert_true(r.max_dev_m <= tol);
     assert_true(r.max_overrun_m <= tol);
     assert_true(r.final_err_m <= tol);
@@ -199,6 +215,9 @@ static void test_wam4_line_fast(void **state)
     r = run_line(&m, &p, &from, &to, 0.5, 1.0, 0, q0, false);
     report("wam4 open loop 0.5 m/s", &r);
     assert_int_equal(r.fails, 0);
+    printf("  theta3: max |q3 - q3(0)| %.3e rad, max |q3 rate| %.3e rad/s\n", r.max_fixed_move_rad, r.max_fixed_rate);
+    assert_true(r.max_fixed_move_rad <= THETA3_TOL);
+    assert_true(r.max_fixed_rate <= THETA3_TOL);
     /* Euler drift of the pure open loop (no feedback): bounded, reported */
     assert_true(r.max_dev_m <= TOL(2e-3, 2e-3, 5e-3));
 }
@@ -217,6 +236,7 @@ static void test_wam4_line_slow(void **state)
     run_t r = run_line(&m, &p, &from, &to, 9.186e-3, 1.0, window, q0, false);
     report(window > 0 ? "wam4 closed loop 9.186e-3 m/s (10 s)" : "wam4 closed loop 9.186e-3 m/s (full)", &r);
     assert_int_equal(r.fails, 0);
+    assert_true(r.max_fixed_move_rad <= THETA3_TOL); /* θ3 held through all 42 956 cycles */
     assert_true(r.max_dev_m <= tol);
     assert_true(r.max_overrun_m <= tol);
     if (window == 0) {
