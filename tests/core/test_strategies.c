@@ -374,6 +374,77 @@ static void test_table(void **state)
     assert_int_equal(strategy_find(NULL), -1);
 }
 
+/* FCC/OA with the obstacle NOT placed along the self-motion by construction: 12 random plane
+ * normals at 30-70 deg from the elbow's self-motion velocity (either sign, so the strategy must
+ * pick the direction: q3 moves one way for half of them and the other way for the rest). Each
+ * run must take the elbow away from the obstacle (distance up by >= 1 cm from 3 cm) with q3
+ * moving the way n·v says, the pose held. */
+static void test_fcc_obstacle_off_axis(void **state)
+{
+    (void)state;
+    chain_model_t m;
+    redundancy_params_t p;
+    traj_t hold;
+    setup(&m, &p, Q_REG, &hold);
+    p.free_strategy = strategy_find("hold");
+    kin_state_t ks;
+    assert_int_equal(kinematics_compute(&m, Q_REG, KIN_REF_TOOL, &ks), KIN_OK);
+    sq_factor_t f;
+    assert_int_equal(square_jacobian_factor(&ks.J, 6, 3, R(1e-9), &f), SQ_OK);
+    real_t zero[6] = {R_ZERO, R_ZERO, R_ZERO, R_ZERO, R_ZERO, R_ZERO};
+    real_t dir[7];
+    assert_int_equal(square_jacobian_solve_factored(&f, R_ONE, zero, dir), SQ_OK);
+    vec3_t v = strategy_point_velocity(&ks, 3, ks.frame[3].p, dir); /* elbow velocity per rad/s of q3 */
+    double vn = r_to_double(vec3_norm(v)), vd[3];
+    for (int i = 0; i < 3; i++) {
+        vd[i] = r_to_double(v.x[i]) / vn;
+    }
+    ts_rng_t rng;
+    ts_rng_seed(&rng, 19);
+    int runs = 0, pos = 0, neg = 0;
+    double min_rise = 1e9;
+    while (runs < 12) {
+        double n[3], nn = 0;
+        for (int i = 0; i < 3; i++) {
+            n[i] = ts_rng_uniform(&rng, -1.0, 1.0);
+            nn += n[i] * n[i];
+        }
+        nn = sqrt(nn);
+        double c = 0;
+        for (int i = 0; i < 3; i++) {
+            n[i] /= nn;
+            c += n[i] * vd[i];
+        }
+        double ang = acos(fabs(c)) * 180.0 / M_PI;
+        if (nn > 1.0 || nn < 0.1 || ang < 30.0 || ang > 70.0) {
+            continue;
+        }
+        obstacle_t ob;
+        ob.elbow0 = ks.frame[3].p;
+        ob.normal = vec3_make(r_from_double(n[0]), r_from_double(n[1]), r_from_double(n[2]));
+        ob.d0 = 0.03;
+        srun_t r = run(&m, &p, &hold, Q_REG, 1.5, obstacle_input, &ob, &g_st);
+        kin_state_t ke;
+        assert_int_equal(kinematics_compute(&m, g_st.q_cmd, KIN_REF_TOOL, &ke), KIN_OK);
+        double rise = r_to_double(vec3_dot(ob.normal, vec3_sub(ke.frame[3].p, ob.elbow0)));
+        double dq3 = r.q3_end - r.q3_start;
+        printf("  off-axis obstacle %2d: %4.1f deg from the self-motion (n.v %+.3f), distance 0.030 -> %.4f m, q3 "
+               "%+.4f rad, pose err %.2e m\n",
+               runs, ang, c, 0.03 + rise, dq3, r.max_pose_err);
+        assert_int_equal(r.fails, 0);
+        assert_true(r.fired[HIER_RULE_FCC_PROXIMITY] > 0);
+        assert_true(rise >= 0.01);
+        assert_true(dq3 * c > 0); /* q3 moved the way that takes the elbow away */
+        assert_true(r.max_pose_err <= POSE_TOL);
+        min_rise = fmin(min_rise, rise);
+        pos += c > 0;
+        neg += c < 0;
+        runs++;
+    }
+    printf("  off-axis obstacles: %d with n.v > 0, %d with n.v < 0, least rise %.4f m\n", pos, neg, min_rise);
+    assert_true(pos >= 3 && neg >= 3);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -381,6 +452,7 @@ int main(void)
         cmocka_unit_test(test_mjac_leaves_the_limit),
         cmocka_unit_test(test_fcc_torque_spike),
         cmocka_unit_test(test_fcc_obstacle),
+        cmocka_unit_test(test_fcc_obstacle_off_axis),
         cmocka_unit_test(test_sjvem_keeps_rates_legal),
         cmocka_unit_test(test_ieo_lowers_potential),
         cmocka_unit_test(test_explicit_sine),
