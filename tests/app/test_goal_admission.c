@@ -94,7 +94,7 @@ static app_goal_t hold_goal(int id)
 static void test_far_targets_refused(void **state)
 {
     (void)state;
-    setup_scenario("config/scenarios/wam7_singular_approach.ini");
+    setup_scenario("config/scenarios/wam7_square_singular_approach.ini");
     static const double far[] = {1e8, 4.3e7, 1e12, 1e308, -1e308, 20.0};
     char why[APP_REASON_LEN];
     for (size_t k = 0; k < sizeof far / sizeof far[0]; k++) {
@@ -118,7 +118,7 @@ static void test_far_targets_refused(void **state)
 static void test_tiny_speeds_refused(void **state)
 {
     (void)state;
-    setup_scenario("config/scenarios/wam7_singular_approach.ini");
+    setup_scenario("config/scenarios/wam7_square_singular_approach.ini");
     double p[3];
     tool_now(p);
     char why[APP_REASON_LEN];
@@ -141,7 +141,7 @@ static void test_tiny_speeds_refused(void **state)
 static void test_hold_mid_motion(void **state)
 {
     (void)state;
-    setup_scenario("config/scenarios/wam7_singular_approach.ini");
+    setup_scenario("config/scenarios/wam7_square_singular_approach.ini");
     double p[3];
     tool_now(p);
     char why[APP_REASON_LEN];
@@ -190,7 +190,7 @@ static void test_hold_mid_motion(void **state)
 static void test_hold_not_queued(void **state)
 {
     (void)state;
-    setup_scenario("config/scenarios/wam7_singular_approach.ini");
+    setup_scenario("config/scenarios/wam7_square_singular_approach.ini");
     double p[3];
     tool_now(p);
     char why[APP_REASON_LEN];
@@ -213,7 +213,7 @@ static void test_hold_not_queued(void **state)
 static void test_admission_in_slices(void **state)
 {
     (void)state;
-    setup_scenario("config/scenarios/wam7_singular_approach.ini");
+    setup_scenario("config/scenarios/wam7_square_singular_approach.ini");
     double p[3];
     tool_now(p);
     char why[APP_REASON_LEN];
@@ -245,12 +245,12 @@ static void test_admission_in_slices(void **state)
     uint32_t sliced_work = fx.a.met.admission_ik_iterations_last;
     bool sliced_moving = fx.a.moving;
     /* the same goal admitted at once gives the same verdict after the same work */
-    setup_scenario("config/scenarios/wam7_singular_approach.ini");
+    setup_scenario("config/scenarios/wam7_square_singular_approach.ini");
     int r = app_ctl_submit_goal(&fx.a, &g, why, sizeof why);
     assert_int_equal(r == 0, sliced_moving);
     assert_int_equal(fx.a.met.admission_ik_iterations_last, sliced_work);
     /* a hold during an admission cancels it, recorded */
-    setup_scenario("config/scenarios/wam7_singular_approach.ini");
+    setup_scenario("config/scenarios/wam7_square_singular_approach.ini");
     fx.a.p.admission_work_per_cycle = 10;
     assert_int_equal(app_ctl_post_goal(&fx.a, &g, why, sizeof why), 0);
     step1();
@@ -350,7 +350,7 @@ static double urand(void)
 static void test_admission_property(void **state)
 {
     (void)state;
-    setup_scenario("config/scenarios/wam7_singular_approach.ini");
+    setup_scenario("config/scenarios/wam7_square_singular_approach.ini");
     lcg = 12345;
     double reach = app_reach_radius_m(&fx.m);
     int accepted_lines = 0, refused = 0, holds = 0, checked_lines = 0;

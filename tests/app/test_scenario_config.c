@@ -154,7 +154,7 @@ static void test_unreachable_start_refused(void **state)
 static void test_shipped_scenarios_load(void **state)
 {
     (void)state;
-    static const char *const names[] = {"lau_wai_line", "lau_wai_sine", "lau_wai_policies", "wam7_singular_approach"};
+    static const char *const names[] = {"lau_wai_line", "lau_wai_sine", "lau_wai_policies", "wam7_square_singular_approach"};
     for (unsigned i = 0; i < sizeof names / sizeof names[0]; i++) {
         char path[128];
         snprintf(path, sizeof path, "config/scenarios/%s.ini", names[i]);

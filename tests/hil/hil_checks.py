@@ -6,8 +6,8 @@
           then the same fast run in-process, which must give the identical report (lockstep is
           deterministic, so the in-process runs below stand for the vcan ones)
   inproc  lockstep, in-process CAN (native, fast): lau_wai_line full line closed loop at 0.5 m/s
-          and open loop, 9.186e-3 m/s on 3 cm, lau_wai_policies, wam7_singular_approach fixed vs
-          hierarchy
+          and open loop, 9.186e-3 m/s on 3 cm, lau_wai_policies, wam7_square_singular_approach fixed vs
+          hierarchy, wam7_escapable_wrist fixed vs hierarchy
   rt      real-time mode natively (in-process CAN, simulated robot in a second thread): 500 Hz and
           1 kHz for RT_SECONDS (default 5) s each: ran the whole time, no fault, still under torque,
           timing printed; RT_STRICT=1 (make rt-timing, 60 s) also requires 0 overruns
@@ -109,8 +109,9 @@ def vm():
 def inproc():
     out = os.path.join(BUILD, "hil-test", "inproc")
     hil(out, ["config/scenarios/lau_wai_line.ini:fast_closed", "config/scenarios/lau_wai_line.ini:fast_open",
-              "config/scenarios/lau_wai_policies.ini", "config/scenarios/wam7_singular_approach.ini:fixed",
-              "config/scenarios/wam7_singular_approach.ini:hierarchy", "config/scenarios/wam7_default_gains.ini"],
+              "config/scenarios/lau_wai_policies.ini", "config/scenarios/wam7_square_singular_approach.ini:fixed",
+              "config/scenarios/wam7_square_singular_approach.ini:hierarchy", "config/scenarios/wam7_default_gains.ini",
+              "config/scenarios/wam7_escapable_wrist.ini:fixed", "config/scenarios/wam7_escapable_wrist.ini:hierarchy"],
         ["--transport", "inproc", "--no-plots"])
     hil(out + "-slow", ["config/scenarios/lau_wai_line.ini:slow_closed"], ["--transport", "inproc", "--short",
                                                                           "--no-plots"])
@@ -130,8 +131,8 @@ def inproc():
           (po["velocity_jump_border_rad_s"], po["velocity_jump_bound_rad_s"]))
     check("lau_wai_policies within limits", po["max_joint_velocity_ratio"] <= 1 and po["min_joint_limit_margin_rad"] > 0,
           "velocity %.3f, margin %.3f rad" % (po["max_joint_velocity_ratio"], po["min_joint_limit_margin_rad"]))
-    fx = rep(out, "wam7_singular_approach-fixed")
-    hi = rep(out, "wam7_singular_approach-hierarchy")
+    fx = rep(out, "wam7_square_singular_approach-fixed")
+    hi = rep(out, "wam7_square_singular_approach-hierarchy")
     blow = (fx["max_unscaled_velocity_ratio"] or 0) > 3.0 or any(f["name"] == "solver" for f in fx["faults"])
     check("wam7 theta_3 fixed: joint-velocity blow-up or refusal near the singularity", blow,
           "needed %.2fx the velocity limits, path slowed to %.2f, |det J_sq| down to %.4f, faults %d" %
@@ -150,6 +151,23 @@ def inproc():
           (hi["min_det_square"], fx["min_det_square"], hi["max_unscaled_velocity_ratio"] or 0,
            fx["max_unscaled_velocity_ratio"] or 0))
 
+
+    # Jeong & Lee's escapable singularity of J itself (q6 = 0, w in the plane of z5, z6): w_min = 1e-3 m^3
+    # is singularity_default_thresholds()'s singular bound
+    ef = rep(out, "wam7_escapable_wrist-fixed")
+    eh = rep(out, "wam7_escapable_wrist-hierarchy")
+    check("wam7 escapable singularity, theta_3 fixed: J goes singular (w under w_min, class escapable) or refused",
+          ((ef["min_manipulability"] or 1) < 1e-3 and ef["singularity_events"]["escapable"] > 0) or
+          any(f["name"] in ("solver", "goal_refused") for f in ef["faults"]),
+          "min w %s m^3, events %s, path slowed to %s, faults %s" %
+          (ef["min_manipulability"], ef["singularity_events"], ef["min_path_scale"], [f["text"] for f in ef["faults"]]))
+    esh = (eh["strategy_share"] or {}).get("escape", 0)
+    check("wam7 escapable singularity, hierarchy: the escape strategy keeps w above w_min and the line completes",
+          eh["status"] == "completed" and eh["goals_done"] == 1 and not eh["faults"] and esh > 0.05 and
+          (eh["min_manipulability"] or 0) > 3e-3 and eh["path_max_mm"] <= 5.0 and eh["max_joint_velocity_ratio"] <= 1.0,
+          "escape share %.3f, min w %.4g m^3 (fixed %.3g), path max %.2f mm, velocity %.3f, faults %d" %
+          (esh, eh["min_manipulability"] or 0, ef["min_manipulability"] or 0, eh["path_max_mm"] or -1,
+           eh["max_joint_velocity_ratio"], len(eh["faults"])))
 
     dg = rep(out, "wam7_default_gains")
     check("wam7 with the default controller and servo gains tracks four 0.5 m/s lines without a fault",

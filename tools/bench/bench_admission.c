@@ -98,7 +98,7 @@ int main(int argc, char **argv)
         /* the fault scenarios' goals, from their start (the lau_wai_line start pose, 4-DOF WAM) */
         {"unreachable", "config/scenarios/lau_wai_line.ini", {0.143, 0.085, 0.221}, APP_POLICY_FIXED, true},
         {"joint_limit", "config/scenarios/lau_wai_line.ini", {NAN, NAN, NAN}, APP_POLICY_FIXED, true},
-        {"long_line_wam7", "config/scenarios/wam7_singular_approach.ini", {0.10, 0.55, 0.55}, APP_POLICY_HIERARCHY, false},
+        {"long_line_wam7", "config/scenarios/wam7_square_singular_approach.ini", {0.10, 0.55, 0.55}, APP_POLICY_HIERARCHY, false},
     };
 #define REPS 5
 #define MAX_CYCLES 20000
