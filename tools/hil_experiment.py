@@ -76,6 +76,9 @@ def expand(text, name, work, build, sim_bin, die):
         tmax = math.radians(float(ex["tilt_max_deg"]))
     except (KeyError, ValueError) as e:
         die("%s: [experiment]: %s missing or not a number" % (name, e), 2)
+    kind = ex.get("targets", "grasp")
+    if kind not in ("grasp", "singular"):
+        die("%s: [experiment] targets = %s: grasp or singular" % (name, kind), 2)
     if not (1 <= piles <= 100 and 1 <= per <= 32):
         die("%s: [experiment] piles must be 1..100 and reaches_per_pile 1..32" % name, 2)
     scene_path = secs.get("scenario", {}).get("scene")
@@ -98,14 +101,26 @@ def expand(text, name, work, build, sim_bin, die):
         r = subprocess.run([sim_bin, "--scenario", probe, "--dump-objects", dump], capture_output=True, text=True)
         if r.returncode != 0:
             die("%s pile %d: armsim --dump-objects failed: %s" % (name, p + 1, r.stderr.strip()[-300:]))
-        try:
-            targets = hubo_targets.make_targets(json.load(open(dump)), seed, p, per, standoff, tmin, tmax)
-        except ValueError as e:
-            die("%s pile %d: %s" % (name, p + 1, e))
+        if kind == "singular":
+            # the singularity version (issue 19): targets the arm alone reaches from the nominal pelvis
+            # whose reach ends near the inescapable stretch (tools/hubo_reach --singular-targets checks
+            # each before the run: joint limits, measure, clearance, a kinematic arm-alone reach)
+            r = subprocess.run([os.path.join(build, "bin", "hubo_reach"), "--singular-targets", str(per), "--seed",
+                                str(seed), "--pile", str(p)], capture_output=True, text=True)
+            if r.returncode != 0:
+                die("%s pile %d: hubo_reach --singular-targets failed: %s" % (name, p + 1, r.stderr.strip()[-300:]))
+            reach_text = r.stdout
+            targets = [{"section": k, **v} for k, v in _sections(reach_text).items()]
+        else:
+            try:
+                targets = hubo_targets.make_targets(json.load(open(dump)), seed, p, per, standoff, tmin, tmax)
+            except ValueError as e:
+                die("%s pile %d: %s" % (name, p + 1, e))
+            reach_text = hubo_targets.sections(targets)
         with open(os.path.join(pdir, "targets.json"), "w") as fh:
             json.dump(targets, fh, indent=1)
         for mode in ("fixed", "optimise"):
-            rt = _set(ptext, "body", "pelvis", mode) + "\n" + hubo_targets.sections(targets)
+            rt = _set(ptext, "body", "pelvis", mode) + "\n" + reach_text
             runs.append(("%s-pile%02d-%s" % (name, p + 1, "baseline" if mode == "fixed" else "pelvis"), rt,
                          {"pile": p + 1, "pelvis": mode, "seed": seed + p, "objects": dump}))
     return runs

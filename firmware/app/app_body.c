@@ -78,6 +78,7 @@ int app_body_params_load(const char *path, app_body_params_t *p, char *err, size
         {"pelvis_motion", "settle_tol", p->settle_tol, WB_N_VARS, 1e-6, 1},
         {"pelvis_motion", "settle_timeout_s", &p->settle_timeout_s, 1, 0, 60},
         {"pelvis_motion", "margin_m", &p->margin_m, 1, 0, 0.2},
+        {"pelvis_motion", "plan_before_reach", &p->plan_before_reach, 1, 0, 1},
         {"reach", "speed_m_s", &p->speed_m_s, 1, 1e-3, 2},
         {"reach", "approach_m", &p->approach_m, 1, 0, 0.5},
         {"reach", "approach_speed_m_s", &p->approach_speed_m_s, 1, 1e-3, 2},
@@ -99,6 +100,10 @@ int app_body_params_load(const char *path, app_body_params_t *p, char *err, size
         return -1;
     }
     for (int k = 0; k < L.n_keys; k++) {
+        if (!(L.seen & (1ul << k)) && keys[k].dst == &p->plan_before_reach) {
+            p->plan_before_reach = 1; /* optional: optimise before each reach */
+            continue;
+        }
         if (!(L.seen & (1ul << k))) {
             cfg_error(&e, keys[k].section, keys[k].key, "missing");
             return cfg_error_finish(&e, 0);
@@ -319,6 +324,9 @@ int app_body_init(app_body_t *b, const app_body_params_t *p, const wb_body_t *bo
     b->start_after_s = start_after_s;
     b->h0_m = r_to_double(whole_body_nominal_height(body));
     b->phase = b->n_reaches > 0 ? BODY_PH_WAIT : BODY_PH_DONE;
+    b->rec_advance = true;
+    b->cmd_v_scale = 1.0;
+    b->st.class_before = b->st.class_after = -1;
     if (whole_body_validate(body) != WB_OK) {
         snprintf(err, errlen, "body model invalid: %s", whole_body_strerror(whole_body_validate(body)));
         return -1;
@@ -428,7 +436,7 @@ static void start_reach(app_body_t *b, app_ctl_t *a)
     frame_t f7 = frame_compose(&target, &tool_inv);
     wb_pelvis_t u_now = to_wb(b->u_sp), u_set = u_now;
     r->r_target_m = r_to_double(pelvis_opt_distance(&b->body, &u_now, f7.p));
-    if (b->optimise) {
+    if (b->optimise && b->p.plan_before_reach > 0.5) {
         pelvis_opt_result_t pr;
         double t0 = wall_us();
         r->opt_status = pelvis_opt_solve(&b->body, &b->cons, &b->opt, &u_now, f7.p, &u_set, &pr);
@@ -512,10 +520,70 @@ static void observe_arm(app_body_t *b, const app_ctl_t *a, const kin_state_t *ks
     r->min_upper_arm_m3 = fmin(r->min_upper_arm_m3, upper);
     if (cl != SING_REGULAR || upper_singular) {
         r->singular_cycles++;
+        r->near_cycles[2]++;
     }
     if (cl == SING_INESCAPABLE || upper_singular) {
         r->inescapable_cycles++;
+        r->near_cycles[1]++;
+    } else if (cl == SING_ESCAPABLE) {
+        r->near_cycles[0]++;
     }
+    /* the pelvis during the reach: the inescapable measure under its threshold */
+    if (upper_singular && b->optimise && r->react_moves < APP_BODY_MAX_REACT) {
+        b->react_pending = true;
+    }
+}
+
+/* Stops the arm where it is (a hold acts at once), re-solves the pelvis optimisation from the current
+ * set-point for the target's wrist with a doubled margin, and moves the pelvis; the arm's lines are
+ * re-planned once it has settled (BODY_PH_REACT). */
+static void start_react(app_body_t *b, app_ctl_t *a)
+{
+    app_reach_result_t *r = &b->res[b->idx];
+    b->react_pending = false;
+    r->react_moves++;
+    app_goal_t g;
+    memset(&g, 0, sizeof g);
+    g.goal_id = 1800 + b->idx;
+    g.hold = true;
+    char why[APP_REASON_LEN];
+    (void)app_ctl_post_goal(a, &g, why, sizeof why);
+    frame_t target = reach_target(b, &b->reach[b->idx]);
+    frame_t tool_inv = frame_inverse(&a->m->tool);
+    frame_t f7 = frame_compose(&target, &tool_inv);
+    wb_pelvis_t u_now = to_wb(b->u_sp), u_set = u_now;
+    pelvis_opt_params_t op = b->opt;
+    op.margin_m = r_from_double(2.0 * b->p.margin_m * (double)r->react_moves);
+    pelvis_opt_result_t pr;
+    double t0 = wall_us();
+    pelvis_opt_status_t st = pelvis_opt_solve(&b->body, &b->cons, &op, &u_now, f7.p, &u_set, &pr);
+    r->opt_time_us = fmax(r->opt_time_us, wall_us() - t0);
+    r->opt_iterations += pr.iterations;
+    if (st == PELVIS_OPT_OK || st == PELVIS_OPT_INFEASIBLE_LIMITS) {
+        double tu[WB_N_VARS], moved = 0;
+        for (int i = 0; i < WB_N_VARS; i++) {
+            tu[i] = r->u_set[i] = r_to_double(u_set.u[i]);
+            moved = fmax(moved, fabs(tu[i] - b->u_sp[i]));
+        }
+        if (moved > 1e-6) {
+            vec3_t s0 = whole_body_shoulder_world(&b->body, &(wb_pelvis_t){{R_ZERO, R_ZERO, R_ZERO, R_ZERO}});
+            vec3_t s1 = whole_body_shoulder_world(&b->body, &u_set);
+            r->shoulder_shift_m = r_to_double(vec3_norm(vec3_sub(s1, s0)));
+            r->pelvis_moved = true;
+            r->pelvis_cost_m2 = r_to_double(pr.cost);
+            pelvis_move_to(b, tu);
+        }
+    }
+    r->opt_status = st;
+    b->phase = BODY_PH_REACT;
+    b->t_phase_s = 0;
+}
+
+/* The reaches from idx on cannot run: why, for the report. */
+static void abandon(app_body_t *b, const char *why)
+{
+    snprintf(b->not_run_reason, sizeof b->not_run_reason, "%s", why);
+    b->phase = BODY_PH_DONE;
 }
 
 static void take_outcome(app_body_t *b, app_ctl_t *a)
@@ -540,17 +608,37 @@ static void take_outcome(app_body_t *b, app_ctl_t *a)
 static void sequence(app_body_t *b, app_ctl_t *a, double dt, const kin_state_t *ks)
 {
     bool faulted = a->sup.state == SUP_FAULT || a->sup.state == SUP_ESTOP;
-    if (faulted && b->phase != BODY_PH_DONE) {
+    if (faulted && b->phase != BODY_PH_DONE && b->phase != BODY_PH_RECOVER) {
+        char why[APP_REASON_LEN];
+        snprintf(why, sizeof why, "controller %s: %.120s", supervisor_state_name(a->sup.state), a->state_reason);
+        /* the reach this fault hit has its outcome; one between reaches (WAIT) has not started */
+        b->rec_advance = b->phase != BODY_PH_WAIT;
         if (b->phase != BODY_PH_WAIT && b->phase != BODY_PH_RETURN && b->phase != BODY_PH_RETRACT) {
             app_reach_result_t *r = &b->res[b->idx];
             r->outcome = BODY_REACH_FAILED;
-            snprintf(r->reason, sizeof r->reason, "controller %s: %.120s", supervisor_state_name(a->sup.state),
-                     a->state_reason);
+            snprintf(r->reason, sizeof r->reason, "%s", why);
             r->duration_s = a->t_s - r->t_start_s;
             r->pelvis_track_max_m = b->track_max_m;
             r->min_torso_distance_m = b->min_torso_distance_m;
         }
-        b->phase = BODY_PH_DONE;
+        if (b->phase != BODY_PH_WAIT) {
+            b->res[b->idx].fault_recovered = true;
+        }
+        b->retry = false;
+        b->react_pending = false;
+        if (++b->recoveries > APP_BODY_MAX_RECOVERIES) {
+            char txt[APP_REASON_LEN];
+            snprintf(txt, sizeof txt, "not run: more than %d fault recoveries; the last %.90s", APP_BODY_MAX_RECOVERIES,
+                     why);
+            if (b->rec_advance) {
+                b->idx++;
+            }
+            abandon(b, txt);
+            return;
+        }
+        b->phase = BODY_PH_RECOVER;
+        b->rec_step = 0;
+        b->t_phase_s = 0;
         return;
     }
     b->t_phase_s += dt;
@@ -568,6 +656,10 @@ static void sequence(app_body_t *b, app_ctl_t *a, double dt, const kin_state_t *
         break;
     case BODY_PH_ARM:
         observe_arm(b, a, ks);
+        if (b->react_pending) {
+            start_react(b, a);
+            break;
+        }
         b->stall_s = a->tm_valid && r_to_double(a->tm.path_scale) < 1e-6 && a->tm.scale_reason == RED_LIMIT_POSITION
                          ? b->stall_s + dt
                          : 0.0;
@@ -609,14 +701,52 @@ static void sequence(app_body_t *b, app_ctl_t *a, double dt, const kin_state_t *
             if (b->retry) {
                 b->retry = false;
                 b->attempt = 1;
-            } else {
+            } else if (b->rec_advance) {
                 b->idx++;
                 b->attempt = 0;
+            } else {
+                b->attempt = 0; /* a fault between reaches: the reach that had not started runs now */
             }
+            b->rec_advance = true;
             b->phase = b->idx < b->n_reaches ? BODY_PH_WAIT : BODY_PH_DONE;
         } else if (b->t_phase_s > b->p.timeout_s) {
             b->idx++;
-            b->phase = BODY_PH_DONE; /* the start pose is not regained: the rest cannot run fairly */
+            /* the start pose is not regained: the rest cannot run fairly */
+            abandon(b, "not run: the arm and pelvis did not regain the start pose after the previous reach");
+        }
+        break;
+    case BODY_PH_REACT:
+        observe_arm(b, a, ks);
+        if ((pelvis_settled(b) && arm_at_rest(a) && app_ctl_idle_motion(a)) ||
+            (!b->mv_active && b->t_phase_s > b->mv_T + b->p.settle_timeout_s)) {
+            start_arm(b, a); /* the lines again, from where the arm stands, at the moved pelvis */
+        }
+        break;
+    case BODY_PH_RECOVER:
+        /* as an operator would: reset the fault, enable (armctl puts the pucks back in torque mode), home */
+        if (b->t_phase_s > APP_BODY_RECOVER_TIMEOUT_S) {
+            char txt[APP_REASON_LEN];
+            snprintf(txt, sizeof txt, "not run: the fault recovery did not get back to hold within %.0f s (state %s: %.60s)",
+                     APP_BODY_RECOVER_TIMEOUT_S, supervisor_state_name(a->sup.state), a->state_reason);
+            if (b->rec_advance) {
+                b->idx++;
+            }
+            abandon(b, txt);
+            break;
+        }
+        if (b->rec_step == 0 && (a->sup.state == SUP_FAULT || a->sup.state == SUP_ESTOP)) {
+            if (app_ctl_command(a, APP_CMD_RESET, "whole-body recovery") == 0) {
+                b->rec_step = 1;
+            }
+        } else if (b->rec_step <= 1 && a->sup.state == SUP_IDLE) {
+            if (app_ctl_command(a, APP_CMD_ENABLE, "whole-body recovery") == 0) {
+                b->rec_step = 2;
+            }
+        } else if (a->sup.state == SUP_HOLD) {
+            bool adv = b->rec_advance;
+            start_return(b, a); /* the arm home to its start, the pelvis to its nominal stance */
+            b->rec_advance = adv;
+            b->t_phase_s = 0;
         }
         break;
     default:
@@ -672,14 +802,16 @@ bool app_body_done(const app_body_t *b) { return b->phase == BODY_PH_DONE; }
 
 void app_body_write_json(const app_body_t *b, FILE *f)
 {
-    fprintf(f, "  \"body\": {\"pelvis\": \"%s\", \"epsilon_m3\": %.6g, \"n_reaches\": %d, \"reaches\": [\n",
-            b->optimise ? "optimise" : "fixed", b->epsilon_m3, b->n_reaches);
+    fprintf(f, "  \"body\": {\"pelvis\": \"%s\", \"plan_before_reach\": %s, \"epsilon_m3\": %.6g, \"n_reaches\": %d, "
+               "\"recoveries\": %d, \"reaches\": [\n",
+            b->optimise ? "optimise" : "fixed", b->p.plan_before_reach > 0.5 ? "true" : "false", b->epsilon_m3,
+            b->n_reaches, b->recoveries);
     for (int k = 0; k < b->n_reaches; k++) {
         const app_reach_result_t *r = &b->res[k];
         fprintf(f,
                 "    {\"reach\": %d, \"box\": %d, \"run\": %s, \"outcome\": \"%s\", \"reason\": \"", k + 1,
                 b->reach[k].box, r->run ? "true" : "false", r->run ? app_reach_outcome_name(r->outcome) : "failed");
-        for (const char *c = r->run ? r->reason : "not run"; *c; c++) {
+        for (const char *c = r->run ? r->reason : (b->not_run_reason[0] ? b->not_run_reason : "not run"); *c; c++) {
             fputc(*c == '"' || *c == '\\' ? '\'' : *c, f);
         }
         fprintf(f, "\", \"attempts\": %d, \"first_reason\": \"", r->attempts);
@@ -692,7 +824,8 @@ void app_body_write_json(const app_body_t *b, FILE *f)
                 "\"r_target_m\": %.5f, \"r_final_m\": %.5f, \"pelvis_track_max_m\": %.5f, \"min_torso_distance_m\": %.4f, "
                 "\"min_manipulability\": %.6g, \"min_upper_arm_m3\": %.6g, \"singular_cycles\": %d, "
                 "\"inescapable_cycles\": %d, \"cycles\": %d, \"pos_err_m\": %.6f, \"rot_err_rad\": %.6f, "
-                "\"t_start_s\": %.3f, \"duration_s\": %.3f}%s\n",
+                "\"t_start_s\": %.3f, \"duration_s\": %.3f, \"fault_recovered\": %s, \"react_moves\": %d, "
+                "\"near_cycles\": {\"escapable\": %d, \"inescapable\": %d, \"any\": %d}}%s\n",
                 r->pelvis_moved ? "true" : "false", pelvis_opt_strerror(r->opt_status), r->opt_iterations,
                 r->opt_time_us, r->u_set[0], r->u_set[1], r->u_set[2], r->u_set[3], r->pelvis_cost_m2,
                 r->shoulder_shift_m, r->r_target_m, r->r_final_m, r->pelvis_track_max_m,
@@ -700,7 +833,116 @@ void app_body_write_json(const app_body_t *b, FILE *f)
                 r->min_manipulability > 1e8 ? 0.0 : r->min_manipulability,
                 r->min_upper_arm_m3 > 1e8 ? 0.0 : r->min_upper_arm_m3, r->singular_cycles, r->inescapable_cycles,
                 r->cycles, r->pos_err_m, r->rot_err_rad, r->t_start_s, r->duration_s,
-                k + 1 < b->n_reaches ? "," : "");
+                r->fault_recovered ? "true" : "false", r->react_moves, r->near_cycles[0], r->near_cycles[1],
+                r->near_cycles[2], k + 1 < b->n_reaches ? "," : "");
     }
     fprintf(f, "  ]}");
+}
+
+/* ---- ARM_PELVIS_CMD and the whole-body status ----------------------------------------------------- */
+
+static int pcmd_refuse(char *why, size_t len, const char *fmt, const char *detail)
+{
+    snprintf(why, len, fmt, detail);
+    return -1;
+}
+
+int app_body_pelvis_command(app_body_t *b, const app_ctl_t *a, const app_pelvis_cmd_t *c, char *why, size_t len)
+{
+    char tmp[APP_REASON_LEN];
+    if (why == NULL || len == 0) {
+        why = tmp;
+        len = sizeof tmp;
+    }
+    if (b == NULL || a == NULL || c == NULL) {
+        return pcmd_refuse(why, len, "pelvis command refused: %s", "no command");
+    }
+    if (c->mode != BODY_PCMD_HOLD && c->mode != BODY_PCMD_TARGET && c->mode != BODY_PCMD_AUTO) {
+        return pcmd_refuse(why, len, "pelvis command refused: %s", "unknown mode (0 hold, 1 target, 2 auto)");
+    }
+    if (!(c->max_speed_m_s > 0 && c->max_speed_m_s <= 2) ||
+        !(c->max_angular_speed_rad_s > 0 && c->max_angular_speed_rad_s <= 10)) {
+        return pcmd_refuse(why, len, "pelvis command refused: %s",
+                           "speed limits must be in (0, 2] m/s and (0, 10] rad/s");
+    }
+    for (int i = 0; i < WB_N_VARS; i++) {
+        if (!isfinite(c->target_u[i]) || (i < 3 && !isfinite(c->wrist_world_m[i]))) {
+            return pcmd_refuse(why, len, "pelvis command refused: %s", "a target value is not finite");
+        }
+    }
+    if (b->phase != BODY_PH_DONE) {
+        return pcmd_refuse(why, len, "pelvis command refused: %s",
+                           "the scenario's whole-body sequence drives the pelvis");
+    }
+    if (a->sup.state == SUP_FAULT || a->sup.state == SUP_ESTOP || !supervisor_output(&a->sup).torque_enabled) {
+        return pcmd_refuse(why, len, "pelvis command refused: %s", "no torque (enable first) or a fault");
+    }
+    double goal[WB_N_VARS];
+    memcpy(goal, b->u_sp, sizeof goal);
+    b->st.command_id = c->command_id;
+    b->st.mode = c->mode;
+    if (c->mode == BODY_PCMD_TARGET) {
+        wb_pelvis_t w = to_wb(c->target_u);
+        if (!whole_body_within_limits(&b->body, &w)) {
+            return pcmd_refuse(why, len, "pelvis command refused: %s", "target outside the pelvis limits");
+        }
+        memcpy(goal, c->target_u, sizeof goal);
+        b->st.optimiser_state = 2;
+    } else if (c->mode == BODY_PCMD_AUTO) {
+        wb_pelvis_t u_now = to_wb(b->u_sp), u_set = u_now;
+        vec3_t wv = vec3_make(r_from_double(c->wrist_world_m[0]), r_from_double(c->wrist_world_m[1]),
+                              r_from_double(c->wrist_world_m[2]));
+        pelvis_opt_result_t pr;
+        pelvis_opt_status_t st = pelvis_opt_solve(&b->body, &b->cons, &b->opt, &u_now, wv, &u_set, &pr);
+        b->st.iterations = pr.iterations;
+        b->st.cost = r_to_double(pr.cost);
+        if (st != PELVIS_OPT_OK) {
+            b->st.optimiser_state = 4;
+            snprintf(why, len, "pelvis command refused: the optimisation found no pelvis: %s", pelvis_opt_strerror(st));
+            return -1;
+        }
+        for (int i = 0; i < WB_N_VARS; i++) {
+            goal[i] = r_to_double(u_set.u[i]);
+        }
+        b->st.optimiser_state = 2;
+    } else {
+        b->mv_active = false; /* hold: the set-point stays where the move has brought it */
+        b->st.optimiser_state = 0;
+        memcpy(b->st.u_target, b->u_sp, sizeof b->st.u_target);
+        return 0;
+    }
+    /* limited: the move's peak rates are the lower of the command's and v_max */
+    double vs = 1.0;
+    for (int i = 0; i < WB_N_VARS; i++) {
+        double lim = i < 3 ? c->max_speed_m_s : c->max_angular_speed_rad_s;
+        vs = fmin(vs, lim / b->p.v_max[i]);
+    }
+    double vsave[WB_N_VARS];
+    memcpy(vsave, b->p.v_max, sizeof vsave);
+    for (int i = 0; i < WB_N_VARS; i++) {
+        b->p.v_max[i] *= vs;
+    }
+    pelvis_move_to(b, goal);
+    memcpy(b->p.v_max, vsave, sizeof vsave);
+    b->cmd_v_scale = vs;
+    memcpy(b->st.u_target, goal, sizeof b->st.u_target);
+    return 0;
+}
+
+void app_body_status(const app_body_t *b, app_body_status_t *out)
+{
+    *out = b->st;
+    memcpy(out->u_actual, b->u, sizeof out->u_actual);
+    if (b->phase != BODY_PH_DONE && b->idx < b->n_reaches) {
+        const app_reach_result_t *r = &b->res[b->idx];
+        out->command_id = 0;
+        out->mode = b->optimise ? BODY_PCMD_AUTO : BODY_PCMD_HOLD;
+        memcpy(out->u_target, r->u_set, sizeof out->u_target);
+        out->optimiser_state = b->mv_active ? 2 : (r->opt_status == PELVIS_OPT_OK ? 3 : 4);
+        out->iterations = r->opt_iterations;
+        out->cost = r->pelvis_cost_m2;
+        out->manipulability_after = r->min_manipulability < 1e8 ? r->min_manipulability : 0.0;
+    } else if (b->st.optimiser_state == 2 && !b->mv_active) {
+        out->optimiser_state = 3;
+    }
 }

@@ -29,6 +29,19 @@
  *   4. the hand retracts along its approach axis (a line back approach_m), then
  *      the arm returns to its start configuration (joint move) while the pelvis
  *      returns to its nominal stance; then the next reach.
+ * During the arm's reach (pelvis = optimise), when the upper-arm measure of
+ * the measured arm falls under sing_upper_frac·ε, the arm stops (hold), the
+ * pelvis optimisation is re-solved from the current set-point for the
+ * target's wrist with the margin doubled, the pelvis moves, and the arm's
+ * lines are re-planned from where it stands (at most APP_BODY_MAX_REACT
+ * times a reach; react_moves says how often).
+ * A controller fault inside the sequence is recovered as an operator would:
+ * the reach it hit fails with the fault's text, then reset, enable (the
+ * pucks back in torque mode: armctl's part), the arm home to its start and
+ * the pelvis to its nominal stance, and the next reach runs. A recovery
+ * that does not get back to HOLD within APP_BODY_RECOVER_TIMEOUT_S, or more
+ * than APP_BODY_MAX_RECOVERIES of them, ends the sequence: the reaches left
+ * are reported not run, with the reason.
  *
  * Units: m, rad, s, N, N·m. Host-side application code (double build).
  */
@@ -59,6 +72,7 @@ typedef struct {
     double settle_tol[WB_N_VARS];  /* a move is done when every |u − u_set| is below this (m, rad) */
     double settle_timeout_s;       /* ... or this long after its trajectory ended */
     double margin_m;               /* pelvis_opt margin inside the shell (m) */
+    double plan_before_reach;      /* 1: optimise before each reach (default); 0: only react during it (optional key) */
     /* [reach] */
     double speed_m_s;              /* tool speed of the reach line (to the approach point) */
     double approach_m;             /* the approach point: this far back along the tool z from the target (m; 0 = none) */
@@ -107,10 +121,48 @@ typedef struct {
     int singular_cycles, inescapable_cycles, cycles;
     double pos_err_m, rot_err_rad;
     double t_start_s, duration_s;
+    bool fault_recovered;         /* a controller fault during this reach was recovered (reset, enable, home) */
+    int react_moves;              /* pelvis re-solves during the arm's reach (the measure fell under its threshold) */
+    int near_cycles[3];           /* cycles near each class: [0] escapable (J singular, escapable), [1] inescapable
+                                     (classified so, or the upper-arm measure under sing_upper_frac·ε), [2] any */
 } app_reach_result_t;
 
 typedef enum { BODY_PH_WAIT = 0, BODY_PH_PELVIS, BODY_PH_ARM, BODY_PH_ARM_SETTLE, BODY_PH_RETRACT,
-               BODY_PH_RETURN, BODY_PH_DONE } app_body_phase_t;
+               BODY_PH_RETURN, BODY_PH_RECOVER, BODY_PH_REACT, BODY_PH_DONE } app_body_phase_t;
+
+/** Most fault recoveries in one sequence (beyond: the rest is not run, with the reason). */
+#define APP_BODY_MAX_RECOVERIES 8
+/** Most pelvis re-solves during one reach's arm phase. */
+#define APP_BODY_MAX_REACT 2
+/** A recovery (reset, enable, home) that has not reached HOLD after this long gives up (s). */
+#define APP_BODY_RECOVER_TIMEOUT_S 10.0
+
+/** ARM_PELVIS_CMD's modes (lcmtypes/pelvis_command_t.lcm MODE_*). */
+typedef enum { BODY_PCMD_HOLD = 0, BODY_PCMD_TARGET = 1, BODY_PCMD_AUTO = 2 } app_pelvis_mode_t;
+
+/** An operator's or planner's pelvis command (ARM_PELVIS_CMD, decoded by armctl). */
+typedef struct {
+    int32_t command_id;
+    int mode;                      /* app_pelvis_mode_t */
+    double target_u[WB_N_VARS];    /* MODE_TARGET: x, y (m, world, from the nominal stance), z (m from the
+                                      nominal waist height), yaw (rad) */
+    double wrist_world_m[3];       /* MODE_AUTO: the wrist centre to bring into the shell (world, m) */
+    double max_speed_m_s;          /* translation rate limit (0, 2] (m/s); the lower of it and v_max applies */
+    double max_angular_speed_rad_s; /* yaw rate limit (0, 10] (rad/s) */
+} app_pelvis_cmd_t;
+
+/** The whole-body status (ARM_WHOLE_BODY_STATUS, lcmtypes/whole_body_status_t.lcm) as plain numbers. */
+typedef struct {
+    int32_t command_id;            /* the pelvis command served (0: the scenario's sequence) */
+    int mode;                      /* app_pelvis_mode_t */
+    int optimiser_state;           /* 0 idle, 1 searching, 2 moving, 3 done, 4 failed (OPT_*) */
+    double u_actual[WB_N_VARS];    /* measured pelvis variables (m, m, m from nominal, rad) */
+    double u_target[WB_N_VARS];    /* the set-point's goal (m, m, m from nominal, rad) */
+    int class_before, class_after; /* sing_class_t of the arm target before / after (−1 unknown) */
+    double manipulability_before, manipulability_after; /* m³ (0 unknown) */
+    int32_t iterations;
+    double cost;                   /* optimiser cost (m²) */
+} app_body_status_t;
 
 typedef struct {
     app_body_params_t p;
@@ -147,6 +199,17 @@ typedef struct {
     double track_max_m;
     double min_torso_distance_m;  /* closest any link came to the torso (m) */
     frame_t target_arm;
+
+    /* fault recovery (reset, enable, home) and reaches that could not run */
+    int recoveries;
+    int rec_step;                 /* 0 reset sent?, 1 enable sent?, 2 holding: home */
+    bool rec_advance;             /* after the recovery's return: go on to the next reach */
+    char not_run_reason[APP_REASON_LEN];
+    /* the pelvis during the reach: re-solved when the upper-arm measure falls under its threshold */
+    bool react_pending;
+    /* ARM_PELVIS_CMD and the whole-body status */
+    app_body_status_t st;
+    double cmd_v_scale;           /* rate limit of a commanded move relative to v_max (<= 1) */
 } app_body_t;
 
 /**
@@ -168,6 +231,20 @@ void app_body_home_mount(const app_body_t *b, real_t out[WB_N_VARS]);
  * a; writes the drives' efforts (N, N, N, N·m; zeros unless a's torque is on).
  */
 void app_body_cycle(app_body_t *b, app_ctl_t *a, const real_t *mount, double dt_s, real_t effort[WB_N_VARS]);
+
+/**
+ * ARM_PELVIS_CMD: validated (finite values, a known mode, speeds in (0, 2] m/s and (0, 10] rad/s,
+ * a MODE_TARGET set-point inside the pelvis limits), limited (the move's rates: the lower of the
+ * command's and v_max), then acted on: HOLD stops a move at the current set-point; TARGET moves
+ * there along a quintic; AUTO runs pelvis_opt_solve from the current set-point for the wrist
+ * centre given and moves to its answer. Refused (returns -1, why filled, nothing moves) as well
+ * while the scenario's reach sequence runs, without torque, or with a fault. The result is in
+ * the whole-body status (app_body_status). Returns 0 if taken.
+ */
+int app_body_pelvis_command(app_body_t *b, const app_ctl_t *a, const app_pelvis_cmd_t *c, char *why, size_t len);
+
+/** The whole-body status now (for ARM_WHOLE_BODY_STATUS at the status rate). */
+void app_body_status(const app_body_t *b, app_body_status_t *out);
 
 /** True once every reach has run (or the sequence was abandoned in a fault). */
 bool app_body_done(const app_body_t *b);

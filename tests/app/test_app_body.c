@@ -134,11 +134,168 @@ static void test_params_errors(void **state)
     expect_params_error("[reach]", "[reaching]", "[reaching] speed_m_s: unknown section");
 }
 
+/* Two reaches of the target above (pelvis = optimise); a controller fault injected while the arm
+ * reaches for the first. The layer must recover as an operator would (reset, enable, home) and run
+ * the second: the first fails with the fault's text, the second is reached. */
+static const char *const scn_two =
+    "[reach2]\ntarget_m = 0.613355, -0.537169, 0.635186\n"
+    "target_quat_wxyz = 0.060831675, 0.990756608, 0.025108766, 0.118618717\nbox = 8\n";
+
+typedef struct {
+    app_ctl_t a;
+    app_body_t b;
+    chain_model_t m;
+    scenario_t s;
+    double h0;
+    real_t q[CHAIN_MAX_JOINTS];
+    real_t mount[WB_N_VARS];
+} rig_t;
+
+static void rig_setup(rig_t *r, const char *extra, const char *pelvis)
+{
+    char text[4096], err[512];
+    snprintf(text, sizeof text, scn_text, pelvis);
+    strncat(text, extra, sizeof text - strlen(text) - 1);
+    if (scenario_config_parse_string(text, "h.ini", &r->s, err, sizeof err) != 0 ||
+        scenario_load_robot(&r->s, &r->m, err, sizeof err) != 0) {
+        fail_msg("%s", err);
+    }
+    static wb_body_t body;
+    static pelvis_constraint_t cons;
+    static app_body_params_t bp;
+    body_constraint_info_t info;
+    if (body_config_load(r->s.body_path, &body, err, sizeof err) != 0 ||
+        body_constraint_load(r->s.constraint_path, &cons, &info, err, sizeof err) != 0 ||
+        app_body_params_load(r->s.body_controller_path, &bp, err, sizeof err) != 0) {
+        fail_msg("%s", err);
+    }
+    static app_params_t p;
+    app_params_default(&p, &r->m);
+    p.rate_hz = 200;
+    p.rp.gain_pos_1_s = R(10.0);
+    for (int i = 0; i < 7; i++) {
+        r->q[i] = r_from_double(r->s.q_start_rad[i]);
+    }
+    if (app_ctl_init(&r->a, &r->m, &p, r->q, err, sizeof err) != 0 ||
+        app_body_init(&r->b, &bp, &body, &cons, info.epsilon_m3, &r->s, r->q, 0.1, err, sizeof err) != 0) {
+        fail_msg("%s", err);
+    }
+    app_body_home_mount(&r->b, r->mount);
+    r->h0 = r_to_double(r->mount[WB_Z]);
+    assert_int_equal(app_ctl_event(&r->a, SUP_EV_STARTUP_OK, APP_FAULT_NONE, "test"), 0);
+    assert_int_equal(app_ctl_event(&r->a, SUP_EV_ENABLE, APP_FAULT_NONE, "test"), 0);
+}
+
+static void rig_cycle(rig_t *r)
+{
+    app_cycle_out_t out;
+    app_ctl_cycle(&r->a, r->q, true, &out);
+    real_t eff[WB_N_VARS];
+    app_body_cycle(&r->b, &r->a, r->mount, 0.005, eff);
+    if (out.torque_enabled) {
+        memcpy(r->q, r->a.q_sp, sizeof r->q); /* the ideal plant (braked without torque) */
+    }
+    for (int i = 0; i < WB_N_VARS; i++) {
+        r->mount[i] = r_from_double(r->b.u_sp[i] + (i == WB_Z ? r->h0 : 0.0));
+    }
+    r->a.faults_n = 0;
+    r->a.trans_n = 0;
+}
+
+static void test_fault_recovered_next_reach_runs(void **state)
+{
+    (void)state;
+    static rig_t r;
+    rig_setup(&r, scn_two, "optimise");
+    int injected = 0, arm_cycles = 0;
+    for (int c = 0; c < 200 * 90 && !app_body_done(&r.b); c++) {
+        if (r.b.idx == 0 && r.b.phase == BODY_PH_ARM && ++arm_cycles == 100 && !injected) {
+            assert_int_equal(app_ctl_event(&r.a, SUP_EV_FAULT, APP_FAULT_TRACKING, "test: injected tracking fault"), 0);
+            injected = 1;
+        }
+        rig_cycle(&r);
+    }
+    assert_true(injected);
+    assert_true(app_body_done(&r.b));
+    const app_reach_result_t *r0 = &r.b.res[0], *r1 = &r.b.res[1];
+    print_message("fault recovery: reach 1 %s (%s), recovered %d; reach 2 run %d %s (%.2f mm); recoveries %d, "
+                  "state %s\n",
+                  app_reach_outcome_name(r0->outcome), r0->reason, r0->fault_recovered, r1->run,
+                  app_reach_outcome_name(r1->outcome), r1->pos_err_m * 1e3, r.b.recoveries,
+                  supervisor_state_name(r.a.sup.state));
+    assert_int_equal(r0->outcome, BODY_REACH_FAILED);
+    assert_non_null(strstr(r0->reason, "injected tracking fault"));
+    assert_true(r0->fault_recovered);
+    assert_int_equal(r.b.recoveries, 1);
+    assert_true(r1->run);
+    assert_int_equal(r1->outcome, BODY_REACH_OK);
+    assert_int_equal(r.a.sup.state, SUP_HOLD);
+}
+
+/* ARM_PELVIS_CMD: refused while the sequence runs and for bad input; taken after it, limited to
+ * the command's rate, and reported in the whole-body status. */
+static void test_pelvis_command(void **state)
+{
+    (void)state;
+    static rig_t r;
+    rig_setup(&r, "", "fixed");
+    char why[APP_REASON_LEN];
+    app_pelvis_cmd_t c;
+    memset(&c, 0, sizeof c);
+    c.command_id = 7;
+    c.mode = BODY_PCMD_TARGET;
+    c.target_u[WB_X] = 0.03;
+    c.max_speed_m_s = 0.02;
+    c.max_angular_speed_rad_s = 0.4;
+    assert_int_equal(app_body_pelvis_command(&r.b, &r.a, &c, why, sizeof why), -1);
+    assert_non_null(strstr(why, "sequence"));
+    for (int k = 0; k < 200 * 40 && !app_body_done(&r.b); k++) {
+        rig_cycle(&r);
+    }
+    assert_true(app_body_done(&r.b));
+    app_pelvis_cmd_t bad = c;
+    bad.target_u[WB_Y] = NAN;
+    assert_int_equal(app_body_pelvis_command(&r.b, &r.a, &bad, why, sizeof why), -1);
+    assert_non_null(strstr(why, "not finite"));
+    bad = c;
+    bad.max_speed_m_s = 3;
+    assert_int_equal(app_body_pelvis_command(&r.b, &r.a, &bad, why, sizeof why), -1);
+    assert_non_null(strstr(why, "speed"));
+    bad = c;
+    bad.mode = 5;
+    assert_int_equal(app_body_pelvis_command(&r.b, &r.a, &bad, why, sizeof why), -1);
+    bad = c;
+    bad.target_u[WB_X] = 5.0;
+    assert_int_equal(app_body_pelvis_command(&r.b, &r.a, &bad, why, sizeof why), -1);
+    assert_non_null(strstr(why, "limits"));
+    assert_int_equal(app_body_pelvis_command(&r.b, &r.a, &c, why, sizeof why), 0);
+    /* limited: 3 cm at 0.02 m/s peak (not v_max's 0.1) takes 1.875 * 0.03 / 0.02 = 2.81 s */
+    assert_near(r.b.mv_T, 1.875 * 0.03 / 0.02, 1e-9);
+    double vmax = 0, prev = r.b.u_sp[WB_X];
+    for (int k = 0; k < 200 * 4; k++) {
+        rig_cycle(&r);
+        vmax = fmax(vmax, fabs(r.b.u_sp[WB_X] - prev) / 0.005);
+        prev = r.b.u_sp[WB_X];
+    }
+    app_body_status_t st;
+    app_body_status(&r.b, &st);
+    print_message("pelvis command: peak rate %.4f m/s (limit 0.02), x %.4f m, status id %d state %d\n", vmax,
+                  st.u_actual[WB_X], st.command_id, st.optimiser_state);
+    assert_true(vmax <= 0.02 * 1.001);
+    assert_near(st.u_actual[WB_X], 0.03, 1e-6);
+    assert_near(st.u_target[WB_X], 0.03, 1e-12);
+    assert_int_equal(st.command_id, 7);
+    assert_int_equal(st.mode, BODY_PCMD_TARGET);
+    assert_int_equal(st.optimiser_state, 3);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_params_errors),
         cmocka_unit_test(test_reach_needs_the_pelvis),
+        cmocka_unit_test(test_fault_recovered_next_reach_runs),
+        cmocka_unit_test(test_pelvis_command),
     };
     return cmocka_run_group_tests_name("app_body", tests, NULL, NULL);
 }

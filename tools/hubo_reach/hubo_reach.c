@@ -6,6 +6,7 @@
  * moving the pelvis first. See tools/hubo_reach/reach_lib.h, docs/humanoid.md.
  *
  * Usage: hubo_reach [--targets N] [--seed S] [--out DIR] [--robot F] [--body F] [--constraint F]
+ *        hubo_reach --singular-targets N --seed S --pile P   (issue 19, see singular_targets below)
  * Writes DIR/reaches.csv (one line per reach) and DIR/summary.json with
  * success_rate and baseline_success_rate (fractions of the N targets reached
  * without singularity) and the other aggregates; prints a one-line summary.
@@ -16,8 +17,12 @@
 #include <string.h>
 #include <sys/stat.h>
 
+#include <math.h>
+
+#include "kinematics.h"
 #include "reach_lib.h"
 #include "scalar_conv.h"
+#include "singularity.h"
 
 #define MAX_TARGETS 10000
 
@@ -47,9 +52,153 @@ static void add(agg_t *a, const reach_result_t *r, double eps)
     }
 }
 
+/* splitmix64: the draws of the singular targets (seeded, platform-independent) */
+static uint64_t sm_next(uint64_t *x)
+{
+    uint64_t z = (*x += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return z ^ (z >> 31);
+}
+
+static double sm_uniform(uint64_t *x, double lo, double hi)
+{
+    return lo + (hi - lo) * (double)(sm_next(x) >> 11) * (1.0 / 9007199254740992.0);
+}
+
+/* Closest distance of point p (arm base frame) to the torso box of config/controllers/hubo_whole_body.ini
+ * [self_collision] (centre (0, 0.242, -0.206), half sizes (0.125, 0.15, 0.225) m). */
+static double torso_distance(vec3_t p)
+{
+    const double c[3] = {0, 0.242, -0.206}, h[3] = {0.125, 0.15, 0.225};
+    double d2 = 0;
+    for (int i = 0; i < 3; i++) {
+        double x = fabs(r_to_double(p.x[i]) - c[i]) - h[i];
+        d2 += x > 0 ? x * x : 0;
+    }
+    return sqrt(d2);
+}
+
+/*
+ * The singularity version of the debris experiment (issue 19): targets the arm alone CAN reach from
+ * the nominal pelvis, but whose reach ends near the inescapable stretch singularity. Each is drawn
+ * in joint space: q uniform within the limits (0.1 rad inside), the wrist joints within ±0.5 rad
+ * (the approach axis roughly along the forearm) and REB (q4) 0.028-0.058 rad inside its -11.59 deg
+ * stretch limit (beyond the controller's 0.02 rad position margin); its tool pose at the nominal
+ * pelvis is the target. Kept when, checked here before any run:
+ *   - the upper-arm measure at q is under sing_upper_frac·ε (the reach ends near an inescapable
+ *     singularity) and the wrist lies beyond the constraint shell's r_max (pelvis_opt has work);
+ *   - the tool point is in front of the robot over the pile's region (x >= 0.35 m, y in
+ *     [-0.65, 0.05] m, world), it, the wrist and the approach point (0.10 m back along the tool z)
+ *     at least 0.80 m above the ground (clear over the pile, whose boxes end under 0.65 m) and 0.10 m
+ *     from the torso; the approach axis points away from the shoulder (cos >= 0.5);
+ *   - the kinematic arm-alone reach (reach_run, pelvis fixed) gets there, through the singularity
+ *     (outcome singular: reached, not failed).
+ * Prints [reachN] sections (box = -1) with the joint draw, r and the measure as comments.
+ */
+static int singular_targets(const reach_setup_t *s, int n, unsigned long long seed, int pile)
+{
+    uint64_t rng = seed * 1000003ull + (uint64_t)pile * 7919ull + 19;
+    wb_pelvis_t u0 = {{R_ZERO, R_ZERO, R_ZERO, R_ZERO}};
+    frame_t base = whole_body_arm_base(&s->body, &u0);
+    const chain_model_t *m = &s->arm;
+    double thr = s->sing_upper_frac * s->epsilon_m3;
+    int found = 0, tries = 0;
+    while (found < n) {
+        if (++tries > 200000) {
+            fprintf(stderr, "hubo_reach: only %d singular targets in %d draws\n", found, tries - 1);
+            return 1;
+        }
+        real_t q[7];
+        for (int i = 0; i < 7; i++) {
+            double lo = r_to_double(m->joint[i].q_min_rad) + 0.1, hi = r_to_double(m->joint[i].q_max_rad) - 0.1;
+            if (i >= 4) {
+                lo = fmax(lo, -0.5);
+                hi = fmin(hi, 0.5);
+            }
+            if (i == 3) {
+                hi = r_to_double(m->joint[3].q_max_rad) - 0.04;
+                lo = hi - 0.035;
+            }
+            q[i] = r_from_double(sm_uniform(&rng, lo, hi));
+        }
+        kin_state_t ks;
+        sing_measures_t ms;
+        if (kinematics_compute(m, q, KIN_REF_TOOL, &ks) != KIN_OK || singularity_measure(m, &ks, 0, &ms) != SING_OK ||
+            !ms.has_upper || !(r_to_double(ms.upper_arm) < thr)) {
+            continue;
+        }
+        frame_t tw = frame_compose(&base, &ks.tool);
+        vec3_t ww = frame_apply(&base, ks.wrist_center);
+        double r = r_to_double(pelvis_opt_distance(&s->body, &u0, ww));
+        if (!(r > r_to_double(s->constraint.r_max_m))) {
+            continue;
+        }
+        vec3_t sh = whole_body_shoulder_world(&s->body, &u0);
+        vec3_t a = {{tw.R.m[0][2], tw.R.m[1][2], tw.R.m[2][2]}};
+        vec3_t via = vec3_sub(tw.p, vec3_scale(a, R(0.10)));
+        vec3_t wdir = vec3_normalize(vec3_sub(ww, sh));
+        vec3_t via_arm = vec3_sub(ks.tool.p, vec3_scale(vec3_make(ks.tool.R.m[0][2], ks.tool.R.m[1][2],
+                                                                  ks.tool.R.m[2][2]), R(0.10)));
+        if (r_to_double(tw.p.x[0]) < 0.35 || r_to_double(tw.p.x[1]) < -0.65 || r_to_double(tw.p.x[1]) > 0.05 ||
+            r_to_double(tw.p.x[2]) < 0.80 || r_to_double(ww.x[2]) < 0.80 || r_to_double(via.x[2]) < 0.80 ||
+            r_to_double(vec3_dot(a, wdir)) < 0.5 || torso_distance(ks.tool.p) < 0.10 ||
+            torso_distance(ks.wrist_center) < 0.10 || torso_distance(via_arm) < 0.10) {
+            continue;
+        }
+        reach_target_t t;
+        memset(&t, 0, sizeof t);
+        t.trial = found;
+        t.seed = seed;
+        t.box = -1;
+        t.pose = tw;
+        t.wrist = ww;
+        reach_result_t res;
+        reach_run(s, &t, false, &res);
+        if (res.outcome != REACH_SINGULAR) {
+            continue;
+        }
+        found++;
+        double qw[4], tr = r_to_double(tw.R.m[0][0]) + r_to_double(tw.R.m[1][1]) + r_to_double(tw.R.m[2][2]);
+        double M[3][3];
+        for (int i = 0; i < 3; i++) {
+            for (int j = 0; j < 3; j++) {
+                M[i][j] = r_to_double(tw.R.m[i][j]);
+            }
+        }
+        if (tr > M[0][0] && tr > M[1][1] && tr > M[2][2]) {
+            double k = 2 * sqrt(1 + tr);
+            qw[0] = 0.25 * k, qw[1] = (M[2][1] - M[1][2]) / k, qw[2] = (M[0][2] - M[2][0]) / k, qw[3] = (M[1][0] - M[0][1]) / k;
+        } else if (M[0][0] > M[1][1] && M[0][0] > M[2][2]) {
+            double k = 2 * sqrt(1 + M[0][0] - M[1][1] - M[2][2]);
+            qw[0] = (M[2][1] - M[1][2]) / k, qw[1] = 0.25 * k, qw[2] = (M[0][1] + M[1][0]) / k, qw[3] = (M[0][2] + M[2][0]) / k;
+        } else if (M[1][1] > M[2][2]) {
+            double k = 2 * sqrt(1 + M[1][1] - M[0][0] - M[2][2]);
+            qw[0] = (M[0][2] - M[2][0]) / k, qw[1] = (M[0][1] + M[1][0]) / k, qw[2] = 0.25 * k, qw[3] = (M[1][2] + M[2][1]) / k;
+        } else {
+            double k = 2 * sqrt(1 + M[2][2] - M[0][0] - M[1][1]);
+            qw[0] = (M[1][0] - M[0][1]) / k, qw[1] = (M[0][2] + M[2][0]) / k, qw[2] = (M[1][2] + M[2][1]) / k, qw[3] = 0.25 * k;
+        }
+        double qn = sqrt(qw[0] * qw[0] + qw[1] * qw[1] + qw[2] * qw[2] + qw[3] * qw[3]);
+        if (qw[0] < 0) {
+            qn = -qn;
+        }
+        printf("[reach%d]\n# q_draw_rad = %.5f, %.5f, %.5f, %.5f, %.5f, %.5f, %.5f\n", found, r_to_double(q[0]),
+               r_to_double(q[1]), r_to_double(q[2]), r_to_double(q[3]), r_to_double(q[4]), r_to_double(q[5]),
+               r_to_double(q[6]));
+        printf("# r_nominal_m = %.5f, upper_arm_m3 = %.5f (threshold %.5f), kinematic arm alone: %s, min upper %.5f\n",
+               r, r_to_double(ms.upper_arm), thr, reach_outcome_name(res.outcome), res.min_upper_arm_m3);
+        printf("target_m = %.6f, %.6f, %.6f\ntarget_quat_wxyz = %.9f, %.9f, %.9f, %.9f\nbox = -1\n\n",
+               r_to_double(tw.p.x[0]), r_to_double(tw.p.x[1]), r_to_double(tw.p.x[2]), qw[0] / qn, qw[1] / qn,
+               qw[2] / qn, qw[3] / qn);
+    }
+    return 0;
+}
+
 static void usage(void)
 {
-    fprintf(stderr, "usage: hubo_reach [--targets N] [--seed S] [--out DIR] [--base-z M] [--boxes N] [--robot F] [--body F] [--constraint F]\n");
+    fprintf(stderr, "usage: hubo_reach [--targets N] [--seed S] [--out DIR] [--base-z M] [--boxes N] [--robot F] [--body F] [--constraint F]\n"
+                    "       hubo_reach --singular-targets N [--seed S] [--pile P]\n");
 }
 
 int main(int argc, char **argv)
@@ -58,6 +207,7 @@ int main(int argc, char **argv)
     unsigned long long seed = 1;
     const char *out = ".", *robot = NULL, *body = NULL, *cons = NULL;
     double base_z = -1, boxes = -1;
+    int singular_n = 0, pile = 0;
     for (int i = 1; i < argc; i++) {
         const char *v = i + 1 < argc ? argv[i + 1] : NULL;
         if (v == NULL) {
@@ -75,6 +225,10 @@ int main(int argc, char **argv)
             base_z = strtod(v, &end);
         } else if (strcmp(argv[i], "--boxes") == 0) {
             boxes = strtod(v, &end);
+        } else if (strcmp(argv[i], "--singular-targets") == 0) {
+            singular_n = (int)strtol(v, &end, 10);
+        } else if (strcmp(argv[i], "--pile") == 0) {
+            pile = (int)strtol(v, &end, 10);
         } else if (strcmp(argv[i], "--robot") == 0) {
             robot = v;
         } else if (strcmp(argv[i], "--body") == 0) {
@@ -104,6 +258,13 @@ int main(int argc, char **argv)
     if (reach_setup_init(&s, robot, body, cons, err, sizeof err) != 0) {
         fprintf(stderr, "hubo_reach: %s\n", err);
         return 1;
+    }
+    if (singular_n != 0) {
+        if (singular_n < 1 || singular_n > 32 || pile < 0) {
+            fprintf(stderr, "hubo_reach: --singular-targets must be 1..32 and --pile >= 0\n");
+            return 2;
+        }
+        return singular_targets(&s, singular_n, seed, pile);
     }
     if (base_z >= 0) {
         s.debris.base_z_m = base_z;
