@@ -68,7 +68,8 @@ hil-all: $(HIL_BINS)
 		config/scenarios/lau_wai_line.ini:fast_closed config/scenarios/lau_wai_line.ini:fast_open \
 		config/scenarios/lau_wai_line.ini:slow_closed config/scenarios/lau_wai_line.ini:slow_open \
 		config/scenarios/lau_wai_sine.ini config/scenarios/lau_wai_policies.ini \
-		config/scenarios/wam7_square_singular_approach.ini:fixed config/scenarios/wam7_square_singular_approach.ini:hierarchy
+		config/scenarios/wam7_square_singular_approach.ini:fixed config/scenarios/wam7_square_singular_approach.ini:hierarchy \
+		config/scenarios/wam7_escapable_wrist.ini:fixed config/scenarios/wam7_escapable_wrist.ini:hierarchy
 
 # lcm-commands: goals and operator commands over LCM (refusal published, E-stop / reset / enable),
 # in a private network namespace, real time against the in-process simulated robot.

@@ -49,3 +49,31 @@ TEST_LABELS += montecarlo
 TEST_CMD_montecarlo := tools/montecarlo/check_montecarlo.sh $(BUILD)
 TEST_LABELS += hubo-reach
 TEST_CMD_hubo-reach := tools/hubo_reach/check_reach.sh $(BUILD)
+
+# ---- issue 19: the singularity version of the debris experiment, and the docs' figures ----
+#   make hubo-debris-singular   10 piles x 10 targets the arm alone reaches but ends near the
+#                               inescapable stretch (config/scenarios/hubo_debris_singular.ini),
+#                               arm only vs pelvis optimisation, in-process CAN
+#   make docs-figures           runs the HIL scenarios of docs/hil.md's table, hubo_debris_singular and
+#                               hubo_debris (in-process CAN, lockstep) into $(BUILD)/docs-figures and
+#                               rewrites the tables between <!-- figures: ... --> markers in docs/hil.md
+#                               and docs/humanoid.md from their reports (tools/docs_figures.py)
+HUM_HIL_SET := --set telemetry.joint_state_decimation=5 --set telemetry.ground_truth_decimation=25
+DOCS_FIG_HIL := config/scenarios/lau_wai_line.ini:fast_closed config/scenarios/lau_wai_line.ini:fast_open \
+	config/scenarios/lau_wai_line.ini:slow_closed config/scenarios/lau_wai_line.ini:slow_open \
+	config/scenarios/lau_wai_sine.ini config/scenarios/lau_wai_policies.ini \
+	config/scenarios/wam7_square_singular_approach.ini:fixed config/scenarios/wam7_square_singular_approach.ini:hierarchy \
+	config/scenarios/wam7_escapable_wrist.ini:fixed config/scenarios/wam7_escapable_wrist.ini:hierarchy
+
+.PHONY: hubo-debris-singular docs-figures
+hubo-debris-singular: $(HIL_BINS) $(BUILD)/bin/hubo_reach
+	BUILD=$(BUILD) tools/hil config/scenarios/hubo_debris_singular.ini --transport inproc \
+		--out $(BUILD)/hubo_debris_singular $(HUM_HIL_SET)
+
+docs-figures: $(HIL_BINS) $(BUILD)/bin/hubo_reach
+	BUILD=$(BUILD) tools/hil --transport inproc --no-plots --out $(BUILD)/docs-figures/hil $(DOCS_FIG_HIL)
+	BUILD=$(BUILD) tools/hil config/scenarios/hubo_debris_singular.ini --transport inproc \
+		--out $(BUILD)/docs-figures/hubo_debris_singular $(HUM_HIL_SET)
+	BUILD=$(BUILD) tools/hil config/scenarios/hubo_debris.ini --transport inproc \
+		--out $(BUILD)/docs-figures/hubo_debris $(HUM_HIL_SET)
+	$(HUM_PYTHON) tools/docs_figures.py --build $(BUILD)

@@ -122,7 +122,7 @@ def expand(text, name, work, build, sim_bin, die):
         for mode in ("fixed", "optimise"):
             rt = _set(ptext, "body", "pelvis", mode) + "\n" + reach_text
             runs.append(("%s-pile%02d-%s" % (name, p + 1, "baseline" if mode == "fixed" else "pelvis"), rt,
-                         {"pile": p + 1, "pelvis": mode, "seed": seed + p, "objects": dump}))
+                         {"pile": p + 1, "pelvis": mode, "seed": seed + p, "objects": dump, "targets": kind}))
     return runs
 
 
@@ -207,6 +207,44 @@ def aggregate(name, members, transport, out_dir):
         "piles": piles,
         "reaches": {"pelvis": by["optimise"], "baseline": by["fixed"]},
     }
+    # issue 19: what separates the claims (reaching without singularity vs reaching further)
+    kind = members[0]["meta"].get("targets", "grasp") if members else "grasp"
+    nb = len(by["fixed"])
+    rep["result"] = "singularity" if kind == "singular" else "reach_extension"
+    rep["targets_kind"] = kind
+    not_run = [dict(pile=r["pile"], reach=r["reach"], pelvis=k, reason=r["reason"])
+               for k, v in (("optimise", by["optimise"]), ("fixed", by["fixed"])) for r in v if not r["run"]]
+    rep["targets_not_run"] = len(not_run)
+    rep["not_run"] = not_run
+    rep["singular_rate"] = co["singular"] / n if n else None
+    rep["failed_rate"] = co["failed"] / n if n else None
+    rep["baseline_singular_rate"] = cf["singular"] / nb if nb else None
+    # a failed reach that came near the inescapable singularity (cycles under the upper-arm threshold:
+    # for these targets the stall at the elbow's stretch limit, which is the singularity) failed BY the
+    # singularity; one that failed without coming near it (a wrist limit, a fault, a refusal) is counted
+    # as not reached for another reason
+    def near_fail(x):
+        return x["outcome"] == "failed" and x["run"] and x.get("inescapable_cycles", 0) > 0
+
+    rep["baseline_failed_at_singularity"] = sum(1 for x in by["fixed"] if near_fail(x))
+    rep["baseline_unreachable_rate"] = (sum(1 for x in by["fixed"] if x["outcome"] == "failed" and not near_fail(x))
+                                        / nb if nb else None)
+    rep["baseline_singular_or_failed_at_singularity_rate"] = ((cf["singular"] + rep["baseline_failed_at_singularity"])
+                                                              / nb if nb else None)
+    rep["recoveries"] = sum(1 for v in by.values() for r in v if r.get("fault_recovered"))
+    rep["react_moves"] = sum(r.get("react_moves", 0) for r in by["optimise"])
+    rep["near_cycles"] = {k: {c: sum((r.get("near_cycles") or {}).get(c, 0) for r in v)
+                              for c in ("escapable", "inescapable", "any")}
+                          for k, v in (("pelvis", by["optimise"]), ("baseline", by["fixed"]))}
+    pt = {}
+    for k, v in (("pelvis", by["optimise"]), ("baseline", by["fixed"])):
+        for r in v:
+            e = pt.setdefault((r["pile"], r["reach"]), {"pile": r["pile"], "reach": r["reach"]})
+            e[k] = {"outcome": r["outcome"], "run": r["run"], "reason": r["reason"],
+                    "min_upper_arm_m3": r["min_upper_arm_m3"], "near_cycles": r.get("near_cycles"),
+                    "r_target_m": r["r_target_m"], "r_final_m": r["r_final_m"], "pelvis_moved": r["pelvis_moved"],
+                    "react_moves": r.get("react_moves", 0)}
+    rep["per_target"] = [pt[k] for k in sorted(pt)]
     os.makedirs(out_dir, exist_ok=True)
     with open(os.path.join(out_dir, "report.json"), "w") as fh:
         json.dump(rep, fh, indent=2)

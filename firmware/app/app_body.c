@@ -85,6 +85,7 @@ int app_body_params_load(const char *path, app_body_params_t *p, char *err, size
         {"reach", "tol_pos_m", &p->tol_pos_m, 1, 1e-5, 0.5},
         {"reach", "tol_rot_rad", &p->tol_rot_rad, 1, 1e-5, 1},
         {"reach", "sing_upper_frac", &p->sing_upper_frac, 1, 0, 1},
+        {"reach", "react_upper_frac", &p->react_upper_frac, 1, 0, 1},
         {"reach", "timeout_s", &p->timeout_s, 1, 0.1, 600},
         {"reach", "stall_s", &p->stall_s, 1, 0.01, 600},
         {"reach", "settle_s", &p->settle_s, 1, 0, 60},
@@ -102,6 +103,10 @@ int app_body_params_load(const char *path, app_body_params_t *p, char *err, size
     for (int k = 0; k < L.n_keys; k++) {
         if (!(L.seen & (1ul << k)) && keys[k].dst == &p->plan_before_reach) {
             p->plan_before_reach = 1; /* optional: optimise before each reach */
+            continue;
+        }
+        if (!(L.seen & (1ul << k)) && keys[k].dst == &p->react_upper_frac) {
+            p->react_upper_frac = 0.5; /* optional: react at half of ε, before a cycle counts as singular */
             continue;
         }
         if (!(L.seen & (1ul << k))) {
@@ -431,6 +436,7 @@ static void start_reach(app_body_t *b, app_ctl_t *a)
     r->opt_status = PELVIS_OPT_OK;
     b->track_max_m = 0;
     b->min_torso_distance_m = 1e9;
+    b->react_armed = true;
     frame_t target = reach_target(b, t);
     frame_t tool_inv = frame_inverse(&a->m->tool);
     frame_t f7 = frame_compose(&target, &tool_inv);
@@ -529,8 +535,14 @@ static void observe_arm(app_body_t *b, const app_ctl_t *a, const kin_state_t *ks
         r->near_cycles[0]++;
     }
     /* the pelvis during the reach: the inescapable measure under its threshold */
-    if (upper_singular && b->optimise && r->react_moves < APP_BODY_MAX_REACT) {
+    double react_thr = b->p.react_upper_frac * b->epsilon_m3;
+    if (upper > 1.25 * react_thr) {
+        b->react_armed = true; /* hysteresis: the measure is a function of the arm's joints alone, so it stays
+                                  low while the pelvis moves; the next re-solve waits until it has recovered */
+    }
+    if (upper < react_thr && b->react_armed && b->optimise && r->react_moves < APP_BODY_MAX_REACT) {
         b->react_pending = true;
+        b->react_armed = false;
     }
 }
 

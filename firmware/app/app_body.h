@@ -30,7 +30,7 @@
  *      the arm returns to its start configuration (joint move) while the pelvis
  *      returns to its nominal stance; then the next reach.
  * During the arm's reach (pelvis = optimise), when the upper-arm measure of
- * the measured arm falls under sing_upper_frac·ε, the arm stops (hold), the
+ * the measured arm falls under react_upper_frac·ε, the arm stops (hold), the
  * pelvis optimisation is re-solved from the current set-point for the
  * target's wrist with the margin doubled, the pelvis moves, and the arm's
  * lines are re-planned from where it stands (at most APP_BODY_MAX_REACT
@@ -80,6 +80,8 @@ typedef struct {
     double tol_pos_m;              /* reached: final position error below this (m) */
     double tol_rot_rad;            /* and orientation error below this (rad) */
     double sing_upper_frac;        /* singular cycle: upper-arm measure < this·ε */
+    double react_upper_frac;       /* pelvis = optimise: re-solve the pelvis mid-reach when the measure < this·ε
+                                      (optional key, default 0.5: before a cycle counts as singular) */
     double timeout_s;              /* a reach's arm phase ends (failed) after this (s) */
     double stall_s;                /* ... or once its line has stood at a joint's limit margin this long (s) */
     double settle_s;               /* hold after the arm's line before the outcome is taken (s) */
@@ -207,6 +209,7 @@ typedef struct {
     char not_run_reason[APP_REASON_LEN];
     /* the pelvis during the reach: re-solved when the upper-arm measure falls under its threshold */
     bool react_pending;
+    bool react_armed;             /* re-armed once the measure is back above 1.25·react_upper_frac·ε */
     /* ARM_PELVIS_CMD and the whole-body status */
     app_body_status_t st;
     double cmd_v_scale;           /* rate limit of a commanded move relative to v_max (<= 1) */

@@ -212,6 +212,24 @@ def hubo():
         "min_joint_limit_margin_rad", "min_manipulability", "singularity_events", "strategy_share", "can_bus_load",
         "can_transport", "faults", "success_rate", "baseline_success_rate")), "can_transport %s" % r["can_transport"])
 
+    # issue 19: the singularity version (targets the arm alone reaches, ending near the inescapable stretch)
+    out2 = os.path.join(BUILD, "hil-test", "hubo-singular")
+    hil(out2, ["config/scenarios/hubo_debris_singular.ini"], ["--short", "--transport", "inproc", "--no-plots",
+        "--set", "telemetry.joint_state_decimation=5", "--set", "telemetry.ground_truth_decimation=25"])
+    with open(os.path.join(out2, "report.json")) as fh:
+        s = json.load(fh)
+    check("hubo_debris_singular: every target ran, twice", s["targets"] == 6 and s["targets_not_run"] == 0,
+          "%d targets, %d not run %s" % (s["targets"], s["targets_not_run"], s["not_run"][:2]))
+    check("hubo_debris_singular: with the pelvis success_rate >= 0.95, singular_rate 0",
+          s["success_rate"] >= 0.95 and s["singular_rate"] == 0,
+          "success %.2f, singular %.2f, outcomes %s" % (s["success_rate"], s["singular_rate"], s["outcomes"]["pelvis"]))
+    check("hubo_debris_singular: the arm alone goes near the inescapable singularity (baseline_singular_rate >= 0.3)",
+          s["baseline_singular_rate"] >= 0.3 and s["near_cycles"]["baseline"]["inescapable"] > 0 and
+          s["near_cycles"]["pelvis"]["inescapable"] == 0,
+          "baseline singular %.2f, failed at the singularity %d, unreachable %.2f, cycles near it %s vs %s" %
+          (s["baseline_singular_rate"], s["baseline_failed_at_singularity"], s["baseline_unreachable_rate"],
+           s["near_cycles"]["baseline"], s["near_cycles"]["pelvis"]))
+
 
 def rt():
     """RT_STRICT=1 (make rt-timing): overruns must be 0 as well. The make test version asserts what the

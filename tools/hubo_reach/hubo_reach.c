@@ -83,7 +83,8 @@ static double torso_distance(vec3_t p)
  * The singularity version of the debris experiment (issue 19): targets the arm alone CAN reach from
  * the nominal pelvis, but whose reach ends near the inescapable stretch singularity. Each is drawn
  * in joint space: q uniform within the limits (0.1 rad inside), the wrist joints within ±0.5 rad
- * (the approach axis roughly along the forearm) and REB (q4) 0.028-0.058 rad inside its -11.59 deg
+ * (the approach axis roughly along the forearm; RWP in [0.35, 0.8] rad, on the ready pose's side of
+ * the escapable wrist singularity at RWP = 0: a first draw across it ended reaches in tracking faults) and REB (q4) 0.028-0.058 rad inside its -11.59 deg
  * stretch limit (beyond the controller's 0.02 rad position margin); its tool pose at the nominal
  * pelvis is the target. Kept when, checked here before any run:
  *   - the upper-arm measure at q is under sing_upper_frac·ε (the reach ends near an inescapable
@@ -92,12 +93,16 @@ static double torso_distance(vec3_t p)
  *     [-0.65, 0.05] m, world), it, the wrist and the approach point (0.10 m back along the tool z)
  *     at least 0.80 m above the ground (clear over the pile, whose boxes end under 0.65 m) and 0.10 m
  *     from the torso; the approach axis points away from the shoulder (cos >= 0.5);
- *   - the kinematic arm-alone reach (reach_run, pelvis fixed) gets there, through the singularity
- *     (outcome singular: reached, not failed).
+ *   - the kinematic arm-alone reach (reach_run, pelvis fixed), as the HIL runs it: from the HIL
+ *     scenario's ready pose to the approach point (not failed), then on from there to the target,
+ *     which it reaches through the singularity (outcome singular: reached, not failed).
  * Prints [reachN] sections (box = -1) with the joint draw, r and the measure as comments.
  */
-static int singular_targets(const reach_setup_t *s, int n, unsigned long long seed, int pile)
+static int singular_targets(reach_setup_t *s, int n, unsigned long long seed, int pile)
 {
+    /* the HIL scenario's ready pose (config/scenarios/hubo_debris_singular.ini [start]) */
+    const double ready[7] = {0.6, -0.25, 0, -2.0, 0, 0.9, 0};
+    memcpy(s->q_ready, ready, sizeof ready);
     uint64_t rng = seed * 1000003ull + (uint64_t)pile * 7919ull + 19;
     wb_pelvis_t u0 = {{R_ZERO, R_ZERO, R_ZERO, R_ZERO}};
     frame_t base = whole_body_arm_base(&s->body, &u0);
@@ -115,6 +120,10 @@ static int singular_targets(const reach_setup_t *s, int n, unsigned long long se
             if (i >= 4) {
                 lo = fmax(lo, -0.5);
                 hi = fmin(hi, 0.5);
+            }
+            if (i == 5) {
+                lo = 0.35; /* RWP on the ready pose's side of its wrist singularity at 0 (ready: 0.9) */
+                hi = 0.8;
             }
             if (i == 3) {
                 hi = r_to_double(m->joint[3].q_max_rad) - 0.04;
@@ -154,7 +163,16 @@ static int singular_targets(const reach_setup_t *s, int n, unsigned long long se
         t.pose = tw;
         t.wrist = ww;
         reach_result_t res;
+        reach_target_t tv = t;
+        tv.pose.p = via;
+        memcpy(s->q_ready, ready, sizeof ready);
+        reach_run(s, &tv, false, &res); /* the approach point, on the way */
+        if (res.outcome == REACH_FAILED) {
+            continue;
+        }
+        memcpy(s->q_ready, res.final_q, sizeof res.final_q); /* then on from there, as the HIL's two lines */
         reach_run(s, &t, false, &res);
+        memcpy(s->q_ready, ready, sizeof ready);
         if (res.outcome != REACH_SINGULAR) {
             continue;
         }

@@ -281,6 +281,9 @@ void reach_run(const reach_setup_t *s, const reach_target_t *t, bool use_pelvis,
     vec3_t er = rot_error(&target_arm.R, &fin.R);
     res->rot_err_rad = r_to_double(vec3_norm(er));
     res->final_elbow_rad = r_to_double(sp.q[3]);
+    for (int j = 0; j < 7; j++) {
+        res->final_q[j] = r_to_double(sp.q[j]);
+    }
     res->stalled_at_stretch = r_to_double(s->arm.joint[3].q_max_rad) - res->final_elbow_rad < 0.05;
     bool reached = res->pos_err_m < s->tol_pos_m && res->rot_err_rad < s->tol_rot_rad;
     if (!reached) {

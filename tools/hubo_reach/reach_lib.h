@@ -91,6 +91,7 @@ typedef struct {
     bool stalled_at_stretch;    /* REB ended within 0.05 rad of its -11.59° limit: the stretch singularity */
     int cycles;
     redundancy_error_t last_error;
+    double final_q[7];          /* the arm's joints at the end (rad) */
 } reach_result_t;
 
 /**
