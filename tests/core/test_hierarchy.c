@@ -211,10 +211,14 @@ static void test_rule_transitions(void **state)
  *   - the largest per-cycle change of any commanded joint rate, max |q̇_i(k+1) − q̇_i(k)|: the
  *     rate window (a·Δt) sets it in both, fuzzy and crisp alike (measured: equal, 8.0e-3 rad/s
  *     per cycle in the rule mode), so it cannot tell them apart and is only reported;
- *   - the largest change of that change, max |Δ²q̇_i| (the jerk of the set-point): the crisp rule
+ *   - the largest change of that change at the border (the cycles whose torque is within the fuzzy
+ *     band of the threshold, 2.5-3.5 N·m: the same cycles in both runs), max |Δ²q̇_i| (the jerk of
+ *     the set-point; just outside the band the fixed-point build's free strategy chatters by
+ *     ±0.005 rad/s per cycle in both runs): the crisp rule
  *     steps the rate's slope from 0 to a·Δt in one cycle; the fuzzy blend ramps it. Asserted:
- *     fuzzy <= 0.85 × crisp in the rule mode (measured 6.12e-3 vs 8.00e-3, ratio 0.765). The
- *     window alone would allow up to 2·a·Δt, so this is the blend's doing, not a clamp's.
+ *     fuzzy <= 0.5 × crisp in the rule mode (measured 4.65e-4 vs 8.00e-3 in double, 4.40e-4 in
+ *     float, 3.14e-3 vs 8.00e-3 in fixed point). The window alone would allow up to 2·a·Δt, so this
+ *     is the blend's doing, not a clamp's.
  *   - the geometric mode (Policy 1 -> 2 across the azimuth border) is reported, not asserted: there
  *     the fuzzy blend is NOT smoother in the other joints' rates (measured 2.18e-2 vs 1.22e-2 rad/s
  *     per cycle; the blend mixes the sine's rate in while the tool moves, see docs/redundancy.md). */
@@ -233,14 +237,14 @@ static void crisp_of(redundancy_params_t *p)
 
 typedef struct {
     double max_qd_step;  /* max_k max_i |q̇_i(k+1) − q̇_i(k)| (rad/s per cycle) */
-    double max_qd_jerk;  /* max_k max_i |second difference of q̇_i| (rad/s per cycle²) */
+    double max_qd_jerk;  /* max_k max_i |second difference of q̇_i| at the border (rad/s per cycle²) */
     double max_th_step;  /* the fixed joint's |Δθ̇_pre| per cycle */
     int blended;
     int fails;
 } smooth_t;
 
 static smooth_t run_smooth(const chain_model_t *m, const redundancy_params_t *p, const traj_t *tr, const real_t *q0,
-                           double seconds, tau_fn tf)
+                           double seconds, tau_fn tf, const redundancy_params_t *border_p)
 {
     static redundancy_state_t st;
     smooth_t c;
@@ -269,6 +273,15 @@ static smooth_t run_smooth(const chain_model_t *m, const redundancy_params_t *p,
             mid += (w > 0.02 && w < 0.98);
         }
         c.blended += mid >= 2;
+        /* at the border: the torque within the fuzzy band (± half of it) of the threshold, plus 0.3 N·m either
+         * side (the same cycles in the fuzzy and the crisp run: the torque schedule is the same) */
+        bool border = true;
+        if (tf != NULL) {
+            real_t tb[CHAIN_MAX_JOINTS] = {R_ZERO};
+            tf(r_to_double(st.t_s) - r_to_double(p->period_s), tb);
+            border = fabs(r_to_double(tb[2]) - r_to_double(border_p->torque_freeing_max_nm[2])) <=
+                     0.5 * r_to_double(border_p->torque_band_nm);
+        }
         for (int i = 0; i < m->n_joints; i++) {
             double v = r_to_double(sp.qd[i]);
             double d = v - prev[i];
@@ -278,7 +291,7 @@ static smooth_t run_smooth(const chain_model_t *m, const redundancy_params_t *p,
                     c.max_th_step = fmax(c.max_th_step, fabs(d));
                 }
             }
-            if (k >= 2) {
+            if (k >= 2 && border) {
                 c.max_qd_jerk = fmax(c.max_qd_jerk, fabs(d - prev_d[i]));
             }
             prev[i] = v;
@@ -313,13 +326,13 @@ static void test_fuzzy_smoother_than_crisp(void **state)
     traj_t tr;
     assert_int_equal(traj_hold(&tr, &pose, R(10.0)), TRAJ_OK);
     double a_dt = r_to_double(pf.fixed_accel_frac) * r_to_double(m.joint[2].qdd_max_rad_s2) * r_to_double(pf.period_s);
-    smooth_t f = run_smooth(&m, &pf, &tr, q0, 2.5, tau_ramp);
-    smooth_t c = run_smooth(&m, &pc, &tr, q0, 2.5, tau_ramp);
+    smooth_t f = run_smooth(&m, &pf, &tr, q0, 2.5, tau_ramp, &pf);
+    smooth_t c = run_smooth(&m, &pc, &tr, q0, 2.5, tau_ramp, &pf);
     smooth_report("rule mode, torque ramp", &f, &c, a_dt);
     assert_int_equal(f.fails + c.fails, 0);
     /* the crisp switch reaches the window's full slope step; the fuzzy one stays under it by the margin */
     assert_true(c.max_qd_jerk >= 0.95 * a_dt);
-    assert_true(f.max_qd_jerk <= 0.85 * c.max_qd_jerk);
+    assert_true(f.max_qd_jerk <= 0.5 * c.max_qd_jerk);
     assert_true(f.blended > 0);
     assert_int_equal(c.blended, 0);
     /* 2. the geometric mode: Policy 1 -> Policy 2 across the azimuth border */
@@ -336,8 +349,8 @@ static void test_fuzzy_smoother_than_crisp(void **state)
     assert_int_equal(redundancy_solve_pose(&m, 6, 3, &a, seed, 60, R(1e-6), R(1e-5), q1), RED_OK);
     assert_int_equal(traj_line(&tr, &a, &b, R(0.1), R(0.5), R(1.0), R(1.0), false), TRAJ_OK);
     double dur = r_to_double(traj_duration(&tr)) + 0.2;
-    smooth_t f2 = run_smooth(&m, &pf, &tr, q1, dur, NULL);
-    smooth_t c2 = run_smooth(&m, &pc, &tr, q1, dur, NULL);
+    smooth_t f2 = run_smooth(&m, &pf, &tr, q1, dur, NULL, &pf);
+    smooth_t c2 = run_smooth(&m, &pc, &tr, q1, dur, NULL, &pf);
     a_dt = r_to_double(pf.fixed_accel_frac) * r_to_double(m.joint[2].qdd_max_rad_s2) * r_to_double(pf.period_s);
     smooth_report("geometric mode, policy border", &f2, &c2, a_dt);
     assert_int_equal(f2.fails + c2.fails, 0);
