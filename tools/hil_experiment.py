@@ -143,8 +143,13 @@ def aggregate(name, members, transport, out_dir):
             os.path.join(m["dir"], "ctl.json")) else {}
         body = ctl.get("body", {})
         reaches = body.get("reaches", [])
+        last = [f for f in (m["report"].get("faults") or []) if f.get("severity", 1) > 0]
         for r in reaches:
             r["pile"] = m["meta"]["pile"]
+            if not r["run"] and r["reason"] == "not run":
+                # the run itself ended before this reach (armctl stops on some faults, or the scenario's timeout)
+                r["reason"] = "not run: the run ended first (status %s%s)" % (
+                    m["report"].get("status"), "; last fault: " + last[-1].get("text", "")[:80] if last else "")
         by[m["meta"]["pelvis"]] += reaches
         common[m["meta"]["pelvis"]].append(m["report"])
         piles.append({"run": m["name"], "pile": m["meta"]["pile"], "pelvis": m["meta"]["pelvis"],

@@ -52,6 +52,19 @@ static void add(agg_t *a, const reach_result_t *r, double eps)
     }
 }
 
+/* The kinematic reach kept every joint but REB 0.3 rad or more inside its limits: the HIL's closed
+ * loop (servo lag, FCC/OA against the torso) takes a slightly different joint path, and a first
+ * draw without this margin stalled 15 of 100 arm-alone reaches at a wrist limit. */
+static bool wrist_clear(const reach_result_t *r)
+{
+    for (int j = 0; j < 7; j++) {
+        if (j != 3 && r->min_margin_rad[j] < 0.3) {
+            return false;
+        }
+    }
+    return true;
+}
+
 /* splitmix64: the draws of the singular targets (seeded, platform-independent) */
 static uint64_t sm_next(uint64_t *x)
 {
@@ -95,7 +108,8 @@ static double torso_distance(vec3_t p)
  *     from the torso; the approach axis points away from the shoulder (cos >= 0.5);
  *   - the kinematic arm-alone reach (reach_run, pelvis fixed), as the HIL runs it: from the HIL
  *     scenario's ready pose to the approach point (not failed), then on from there to the target,
- *     which it reaches through the singularity (outcome singular: reached, not failed).
+ *     which it reaches through the singularity (outcome singular: reached, not failed), every joint
+ *     but REB 0.3 rad or more inside its limits on the way.
  * Prints [reachN] sections (box = -1) with the joint draw, r and the measure as comments.
  */
 static int singular_targets(reach_setup_t *s, int n, unsigned long long seed, int pile)
@@ -167,13 +181,13 @@ static int singular_targets(reach_setup_t *s, int n, unsigned long long seed, in
         tv.pose.p = via;
         memcpy(s->q_ready, ready, sizeof ready);
         reach_run(s, &tv, false, &res); /* the approach point, on the way */
-        if (res.outcome == REACH_FAILED) {
+        if (res.outcome == REACH_FAILED || !wrist_clear(&res)) {
             continue;
         }
         memcpy(s->q_ready, res.final_q, sizeof res.final_q); /* then on from there, as the HIL's two lines */
         reach_run(s, &t, false, &res);
         memcpy(s->q_ready, ready, sizeof ready);
-        if (res.outcome != REACH_SINGULAR) {
+        if (res.outcome != REACH_SINGULAR || !wrist_clear(&res)) {
             continue;
         }
         found++;

@@ -239,6 +239,11 @@ void reach_run(const reach_setup_t *s, const reach_target_t *t, bool use_pelvis,
         redundancy_telemetry_t tm;
         redundancy_error_t e = redundancy_step(&s->arm, &s->red, &traj, &st, &in, &sp, &tm);
         res->cycles = c + 1;
+        for (int j = 0; j < 7; j++) {
+            double qj = r_to_double(sp.q[j]);
+            double mg = fmin(qj - r_to_double(s->arm.joint[j].q_min_rad), r_to_double(s->arm.joint[j].q_max_rad) - qj);
+            res->min_margin_rad[j] = c == 0 ? mg : fmin(res->min_margin_rad[j], mg);
+        }
         kin_state_t ks;
         sing_measures_t ms;
         if (kinematics_compute(&s->arm, sp.q, KIN_REF_TOOL, &ks) == KIN_OK &&

@@ -92,6 +92,7 @@ typedef struct {
     int cycles;
     redundancy_error_t last_error;
     double final_q[7];          /* the arm's joints at the end (rad) */
+    double min_margin_rad[7];   /* each joint's least distance to its limits along the reach (rad) */
 } reach_result_t;
 
 /**
