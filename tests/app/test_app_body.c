@@ -1,7 +1,9 @@
 /* tests/app/test_app_body.c - the humanoid's whole-body layer (firmware/app/app_body.c) on an ideal
  * plant (arm joints and pelvis drives at last cycle's set-points): its config file's errors, the
  * zeroing home, and one debris reach whose target lies outside the shell at the nominal pelvis:
- * refused for the arm alone, reached after the pelvis optimisation moved the shoulder. */
+ * refused for the arm alone, reached after the pelvis optimisation moved the shoulder. Issue 19: a
+ * fault recovered inside the sequence (the next reach runs), ARM_PELVIS_CMD's validation, limit and
+ * status, and the pelvis re-solved during a reach that nears the inescapable stretch. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -151,13 +153,26 @@ typedef struct {
     real_t mount[WB_N_VARS];
 } rig_t;
 
+static double g_plan_before_reach = 1.0; /* app_body_params_t.plan_before_reach for the next rig_setup */
+
+static void rig_setup_parsed(rig_t *r);
+
 static void rig_setup(rig_t *r, const char *extra, const char *pelvis)
 {
     char text[4096], err[512];
     snprintf(text, sizeof text, scn_text, pelvis);
     strncat(text, extra, sizeof text - strlen(text) - 1);
-    if (scenario_config_parse_string(text, "h.ini", &r->s, err, sizeof err) != 0 ||
-        scenario_load_robot(&r->s, &r->m, err, sizeof err) != 0) {
+    if (scenario_config_parse_string(text, "h.ini", &r->s, err, sizeof err) != 0) {
+        fail_msg("%s", err);
+    }
+    rig_setup_parsed(r);
+}
+
+/* The rest of the set-up once r->s holds the parsed scenario. */
+static void rig_setup_parsed(rig_t *r)
+{
+    char err[512];
+    if (scenario_load_robot(&r->s, &r->m, err, sizeof err) != 0) {
         fail_msg("%s", err);
     }
     static wb_body_t body;
@@ -169,6 +184,7 @@ static void rig_setup(rig_t *r, const char *extra, const char *pelvis)
         app_body_params_load(r->s.body_controller_path, &bp, err, sizeof err) != 0) {
         fail_msg("%s", err);
     }
+    bp.plan_before_reach = g_plan_before_reach;
     static app_params_t p;
     app_params_default(&p, &r->m);
     p.rate_hz = 200;
@@ -289,6 +305,53 @@ static void test_pelvis_command(void **state)
     assert_int_equal(st.optimiser_state, 3);
 }
 
+/* The pelvis during the reach (issue 19): a target the arm alone reaches, ending near the stretch
+ * (tools/hubo_reach --singular-targets 1 --seed 1 --pile 0: r 0.6934 m, upper-arm measure 0.0036 m³
+ * at the nominal pelvis). Fixed pelvis: reached through the singularity. pelvis = optimise with no
+ * optimisation before the reach (plan_before_reach = 0): the measure falls under 0.5·ε mid-reach,
+ * the pelvis is re-solved and moves, and the reach ends clear of it. */
+static void test_pelvis_moves_during_the_reach(void **state)
+{
+    (void)state;
+    const char *tgt = "target_m = 0.718172, -0.501791, 0.924194\n"
+                      "target_quat_wxyz = 0.601794218, 0.675652100, 0.356173051, 0.233406762\n";
+    static rig_t r;
+    app_reach_result_t res[2];
+    g_plan_before_reach = 0.0;
+    for (int k = 0; k < 2; k++) {
+        /* scn_text with this target as reach1 */
+        static char text[2048], full[2048];
+        snprintf(text, sizeof text, "%s", scn_text);
+        char *cut = strstr(text, "[reach1]");
+        snprintf(cut, sizeof text - (size_t)(cut - text), "[reach1]\n%s", tgt);
+        snprintf(full, sizeof full, text, k == 0 ? "fixed" : "optimise");
+        char err[512];
+        if (scenario_config_parse_string(full, "h.ini", &r.s, err, sizeof err) != 0) {
+            fail_msg("%s", err);
+        }
+        rig_setup_parsed(&r);
+        for (int c = 0; c < 200 * 60 && !app_body_done(&r.b); c++) {
+            rig_cycle(&r);
+        }
+        assert_true(app_body_done(&r.b));
+        res[k] = r.b.res[0];
+        print_message("%s: %s (%s), min upper-arm measure %.4f m^3, singular cycles %d, react moves %d, r %.4f -> "
+                      "%.4f m, %.2f mm\n",
+                      k ? "pelvis during the reach" : "arm alone", app_reach_outcome_name(res[k].outcome), res[k].reason,
+                      res[k].min_upper_arm_m3, res[k].singular_cycles, res[k].react_moves, res[k].r_target_m,
+                      res[k].r_final_m, res[k].pos_err_m * 1e3);
+    }
+    g_plan_before_reach = 1.0;
+    assert_int_equal(res[0].outcome, BODY_REACH_SINGULAR);
+    assert_true(res[0].min_upper_arm_m3 < 0.25 * 0.02);
+    assert_int_equal(res[0].react_moves, 0);
+    assert_int_equal(res[1].outcome, BODY_REACH_OK);
+    assert_true(res[1].react_moves >= 1);
+    assert_true(res[1].pelvis_moved);
+    assert_true(res[1].min_upper_arm_m3 >= 0.25 * 0.02);
+    assert_true(res[1].r_final_m < 0.6875);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -296,6 +359,7 @@ int main(void)
         cmocka_unit_test(test_reach_needs_the_pelvis),
         cmocka_unit_test(test_fault_recovered_next_reach_runs),
         cmocka_unit_test(test_pelvis_command),
+        cmocka_unit_test(test_pelvis_moves_during_the_reach),
     };
     return cmocka_run_group_tests_name("app_body", tests, NULL, NULL);
 }
