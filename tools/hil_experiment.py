@@ -224,12 +224,13 @@ def aggregate(name, members, transport, out_dir):
     rep["singular_rate"] = co["singular"] / n if n else None
     rep["failed_rate"] = co["failed"] / n if n else None
     rep["baseline_singular_rate"] = cf["singular"] / nb if nb else None
-    # a failed reach that came near the inescapable singularity (cycles under the upper-arm threshold:
+    # a failed reach that came near the inescapable singularity in either attempt (cycles under the upper-arm threshold:
     # for these targets the stall at the elbow's stretch limit, which is the singularity) failed BY the
     # singularity; one that failed without coming near it (a wrist limit, a fault, a refusal) is counted
     # as not reached for another reason
     def near_fail(x):
-        return x["outcome"] == "failed" and x["run"] and x.get("inescapable_cycles", 0) > 0
+        return x["outcome"] == "failed" and x["run"] and (
+            x.get("inescapable_cycles", 0) > 0 or x.get("first_inescapable_cycles", 0) > 0)
 
     rep["baseline_failed_at_singularity"] = sum(1 for x in by["fixed"] if near_fail(x))
     rep["baseline_unreachable_rate"] = (sum(1 for x in by["fixed"] if x["outcome"] == "failed" and not near_fail(x))

@@ -426,8 +426,10 @@ static void start_reach(app_body_t *b, app_ctl_t *a)
     const scn_reach_t *t = &b->reach[b->idx];
     char first[APP_REASON_LEN];
     snprintf(first, sizeof first, "%s", b->attempt > 0 ? r->first_reason : "");
+    int first_inesc = b->attempt > 0 ? r->inescapable_cycles : 0;
     memset(r, 0, sizeof *r);
     memcpy(r->first_reason, first, sizeof first);
+    r->first_inescapable_cycles = first_inesc;
     r->attempts = b->attempt + 1;
     r->run = true;
     r->t_start_s = a->t_s;
@@ -837,7 +839,7 @@ void app_body_write_json(const app_body_t *b, FILE *f)
                 "\"min_manipulability\": %.6g, \"min_upper_arm_m3\": %.6g, \"singular_cycles\": %d, "
                 "\"inescapable_cycles\": %d, \"cycles\": %d, \"pos_err_m\": %.6f, \"rot_err_rad\": %.6f, "
                 "\"t_start_s\": %.3f, \"duration_s\": %.3f, \"fault_recovered\": %s, \"react_moves\": %d, "
-                "\"near_cycles\": {\"escapable\": %d, \"inescapable\": %d, \"any\": %d}}%s\n",
+                "\"near_cycles\": {\"escapable\": %d, \"inescapable\": %d, \"any\": %d}, \"first_inescapable_cycles\": %d}%s\n",
                 r->pelvis_moved ? "true" : "false", pelvis_opt_strerror(r->opt_status), r->opt_iterations,
                 r->opt_time_us, r->u_set[0], r->u_set[1], r->u_set[2], r->u_set[3], r->pelvis_cost_m2,
                 r->shoulder_shift_m, r->r_target_m, r->r_final_m, r->pelvis_track_max_m,
@@ -846,7 +848,7 @@ void app_body_write_json(const app_body_t *b, FILE *f)
                 r->min_upper_arm_m3 > 1e8 ? 0.0 : r->min_upper_arm_m3, r->singular_cycles, r->inescapable_cycles,
                 r->cycles, r->pos_err_m, r->rot_err_rad, r->t_start_s, r->duration_s,
                 r->fault_recovered ? "true" : "false", r->react_moves, r->near_cycles[0], r->near_cycles[1],
-                r->near_cycles[2], k + 1 < b->n_reaches ? "," : "");
+                r->near_cycles[2], r->first_inescapable_cycles, k + 1 < b->n_reaches ? "," : "");
     }
     fprintf(f, "  ]}");
 }

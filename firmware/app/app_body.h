@@ -125,6 +125,7 @@ typedef struct {
     double t_start_s, duration_s;
     bool fault_recovered;         /* a controller fault during this reach was recovered (reset, enable, home) */
     int react_moves;              /* pelvis re-solves during the arm's reach (the measure fell under its threshold) */
+    int first_inescapable_cycles; /* inescapable_cycles of the first attempt, when there were two */
     int near_cycles[3];           /* cycles near each class: [0] escapable (J singular, escapable), [1] inescapable
                                      (classified so, or the upper-arm measure under sing_upper_frac·ε), [2] any */
 } app_reach_result_t;
