@@ -748,12 +748,21 @@ static void sequence(app_body_t *b, app_ctl_t *a, double dt, const kin_state_t *
             abandon(b, txt);
             break;
         }
-        if (b->rec_step == 0 && (a->sup.state == SUP_FAULT || a->sup.state == SUP_ESTOP)) {
+        if (a->sup.state == SUP_FAULT || a->sup.state == SUP_ESTOP) {
+            /* (again, when a second fault came during the recovery) */
             if (app_ctl_command(a, APP_CMD_RESET, "whole-body recovery") == 0) {
                 b->rec_step = 1;
+                b->rec_rest_s = 0;
             }
         } else if (b->rec_step <= 1 && a->sup.state == SUP_IDLE) {
-            if (app_ctl_command(a, APP_CMD_ENABLE, "whole-body recovery") == 0) {
+            /* enable only once the braked arm has come to rest (0.3 s under 0.05 rad/s on every joint): an
+             * enable into a moving arm tripped the safety module's velocity fault (measured) */
+            bool still = true;
+            for (int i = 0; i < a->n; i++) {
+                still = still && fabs(r_to_double(a->qd[i])) < 0.05;
+            }
+            b->rec_rest_s = still ? b->rec_rest_s + dt : 0.0;
+            if (b->rec_rest_s >= 0.3 && app_ctl_command(a, APP_CMD_ENABLE, "whole-body recovery") == 0) {
                 b->rec_step = 2;
             }
         } else if (a->sup.state == SUP_HOLD) {

@@ -36,8 +36,9 @@
  * lines are re-planned from where it stands (at most APP_BODY_MAX_REACT
  * times a reach; react_moves says how often).
  * A controller fault inside the sequence is recovered as an operator would:
- * the reach it hit fails with the fault's text, then reset, enable (the
- * pucks back in torque mode: armctl's part), the arm home to its start and
+ * the reach it hit fails with the fault's text, then reset, enable once the
+ * braked arm has been at rest for 0.3 s (the pucks back in torque mode:
+ * armctl's part), the arm home to its start and
  * the pelvis to its nominal stance, and the next reach runs. A recovery
  * that does not get back to HOLD within APP_BODY_RECOVER_TIMEOUT_S, or more
  * than APP_BODY_MAX_RECOVERIES of them, ends the sequence: the reaches left
@@ -207,6 +208,7 @@ typedef struct {
     int recoveries;
     int rec_step;                 /* 0 reset sent?, 1 enable sent?, 2 holding: home */
     bool rec_advance;             /* after the recovery's return: go on to the next reach */
+    double rec_rest_s;            /* how long the braked arm has been at rest before the enable (s) */
     char not_run_reason[APP_REASON_LEN];
     /* the pelvis during the reach: re-solved when the upper-arm measure falls under its threshold */
     bool react_pending;
