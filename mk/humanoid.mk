@@ -74,6 +74,8 @@ docs-figures: $(HIL_BINS) $(BUILD)/bin/hubo_reach
 	BUILD=$(BUILD) tools/hil --transport inproc --no-plots --out $(BUILD)/docs-figures/hil $(DOCS_FIG_HIL)
 	BUILD=$(BUILD) tools/hil config/scenarios/hubo_debris_singular.ini --transport inproc \
 		--out $(BUILD)/docs-figures/hubo_debris_singular $(HUM_HIL_SET)
+	BUILD=$(BUILD) tools/hil config/scenarios/hubo_debris_singular.ini:react --transport inproc \
+		--out $(BUILD)/docs-figures/hubo_debris_singular_react $(HUM_HIL_SET)
 	BUILD=$(BUILD) tools/hil config/scenarios/hubo_debris.ini --transport inproc \
 		--out $(BUILD)/docs-figures/hubo_debris $(HUM_HIL_SET)
 	$(HUM_PYTHON) tools/docs_figures.py --build $(BUILD)

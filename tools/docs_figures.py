@@ -19,6 +19,7 @@ stderr (exit 1 with --strict).
 Blocks:
   hil_runs              docs/hil.md: one row per HIL run (path, ground truth, speed, singularity, strategies)
   hubo_debris_singular  docs/humanoid.md: the singularity experiment (outcomes, rates, near-singular cycles)
+  hubo_debris_singular_react  docs/humanoid.md: the same, variant react (DIR/docs-figures/hubo_debris_singular_react)
   hubo_debris           docs/humanoid.md: the reach-extension comparison (outcomes, second attempts)
 """
 import argparse
@@ -72,8 +73,8 @@ def hil_runs(build):
     return "\n".join(rows) if n else None
 
 
-def debris_singular(build):
-    r = load(os.path.join(build, "docs-figures", "hubo_debris_singular", "report.json"))
+def debris_singular(build, sub="hubo_debris_singular"):
+    r = load(os.path.join(build, "docs-figures", sub, "report.json"))
     if r is None:
         return None
     o = r["outcomes"]
@@ -88,12 +89,21 @@ def debris_singular(build):
             (nc.get(key) or {}).get("inescapable", 0), (nc.get(key) or {}).get("escapable", 0)))
     piles = len({p["pile"] for p in r.get("piles", [])})
     lines.append("")
+    def upper(key):
+        v = [x["min_upper_arm_m3"] for x in r["reaches"][key] if x["run"]]
+        return (min(v), sum(v) / len(v)) if v else (0.0, 0.0)
+
+    (pmin, pmean), (bmin, bmean) = upper("pelvis"), upper("baseline")
     lines.append("%d targets over %d piles: `success_rate` %.2f, `singular_rate` %.2f; arm only "
-                 "`baseline_singular_rate` %.2f, `baseline_unreachable_rate` %.2f; `targets_not_run` %d; "
-                 "fault recoveries %d; pelvis re-solves during a reach %d." % (
+                 "`baseline_singular_rate` %.2f, `baseline_failed_at_singularity` %d (of its %d failures), "
+                 "`baseline_unreachable_rate` %.2f; `targets_not_run` %d; fault recoveries %d; pelvis re-solves "
+                 "during a reach %d. Least upper-arm measure along a reach: with the pelvis %.4f m³ at least "
+                 "(mean %.4f), the arm alone %.4f (mean %.4f); the singular threshold is 0.005 m³." % (
                      r["targets"], piles, r["success_rate"] or 0, r.get("singular_rate") or 0,
-                     r.get("baseline_singular_rate") or 0, r.get("baseline_unreachable_rate") or 0,
-                     r.get("targets_not_run", 0), r.get("recoveries", 0), r.get("react_moves", 0)))
+                     r.get("baseline_singular_rate") or 0, r.get("baseline_failed_at_singularity", 0),
+                     o["baseline"]["failed"], r.get("baseline_unreachable_rate") or 0,
+                     r.get("targets_not_run", 0), r.get("recoveries", 0), r.get("react_moves", 0),
+                     pmin, pmean, bmin, bmean))
     return "\n".join(lines)
 
 
@@ -116,6 +126,8 @@ def debris_reach(build):
 
 
 BLOCKS = {"hil_runs": ("docs/hil.md", hil_runs), "hubo_debris_singular": ("docs/humanoid.md", debris_singular),
+          "hubo_debris_singular_react": ("docs/humanoid.md",
+                                         lambda b: debris_singular(b, "hubo_debris_singular_react")),
           "hubo_debris": ("docs/humanoid.md", debris_reach)}
 
 
