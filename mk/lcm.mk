@@ -110,7 +110,7 @@ watch: $(LCM_JAR) $(SPY_PROBE_JAR) $(HIL_BINS) $(BUILD)/bin/armcmd | deps
 	BUILD=$(BUILD) tools/hil --watch $(SCENARIO) --out $(BUILD)/watch/$(basename $(notdir $(firstword $(subst :, ,$(SCENARIO))))) $(WATCH_ARGS)
 
 # ---- opt-in: docs/img/lcm-spy.png from a real HIL run ----
-# wam7_singular_approach (the hierarchy near the escapable singularity) in a --watch session at a
+# wam7_square_singular_approach (the hierarchy near the fixed-joint scheme's own singularity) in a --watch session at a
 # quarter speed, lcm-spy under Xvfb, ARM_STATUS's detail window opened with xdotool; the screenshot
 # is taken by the session mid-motion (goal 1 running with progress >= 0.4 on ARM_TRAJ_STATUS), and
 # the run's lcm-spy table checked (0 undecodable, the detail window opened, the session's exit 0).
@@ -118,7 +118,7 @@ SPY_SHOT_DIR := $(BUILD)/spy-shot
 .PHONY: spy-screenshot
 spy-screenshot: $(LCM_JAR) $(SPY_PROBE_JAR) $(HIL_BINS) | deps
 	rm -rf $(SPY_SHOT_DIR)
-	BUILD=$(BUILD) tools/hil --watch config/scenarios/wam7_singular_approach.ini:hierarchy --out $(SPY_SHOT_DIR) \
+	BUILD=$(BUILD) tools/hil --watch config/scenarios/wam7_square_singular_approach.ini:hierarchy --out $(SPY_SHOT_DIR) \
 		--no-plots --headless --speed 0.25 --watch-early --watch-time 0.5 --spy-detail ARM_STATUS \
 		--watch-cmd 'tools/hil --traj-wait 1 --until running --progress 0.4 --timeout 60 && \
 		             import -window root $$HIL_RUN_DIR/spy-mid.png'

@@ -76,6 +76,9 @@ def expand(text, name, work, build, sim_bin, die):
         tmax = math.radians(float(ex["tilt_max_deg"]))
     except (KeyError, ValueError) as e:
         die("%s: [experiment]: %s missing or not a number" % (name, e), 2)
+    kind = ex.get("targets", "grasp")
+    if kind not in ("grasp", "singular"):
+        die("%s: [experiment] targets = %s: grasp or singular" % (name, kind), 2)
     if not (1 <= piles <= 100 and 1 <= per <= 32):
         die("%s: [experiment] piles must be 1..100 and reaches_per_pile 1..32" % name, 2)
     scene_path = secs.get("scenario", {}).get("scene")
@@ -98,16 +101,28 @@ def expand(text, name, work, build, sim_bin, die):
         r = subprocess.run([sim_bin, "--scenario", probe, "--dump-objects", dump], capture_output=True, text=True)
         if r.returncode != 0:
             die("%s pile %d: armsim --dump-objects failed: %s" % (name, p + 1, r.stderr.strip()[-300:]))
-        try:
-            targets = hubo_targets.make_targets(json.load(open(dump)), seed, p, per, standoff, tmin, tmax)
-        except ValueError as e:
-            die("%s pile %d: %s" % (name, p + 1, e))
+        if kind == "singular":
+            # the singularity version (issue 19): targets the arm alone reaches from the nominal pelvis
+            # whose reach ends near the inescapable stretch (tools/hubo_reach --singular-targets checks
+            # each before the run: joint limits, measure, clearance, a kinematic arm-alone reach)
+            r = subprocess.run([os.path.join(build, "bin", "hubo_reach"), "--singular-targets", str(per), "--seed",
+                                str(seed), "--pile", str(p)], capture_output=True, text=True)
+            if r.returncode != 0:
+                die("%s pile %d: hubo_reach --singular-targets failed: %s" % (name, p + 1, r.stderr.strip()[-300:]))
+            reach_text = r.stdout
+            targets = [{"section": k, **v} for k, v in _sections(reach_text).items()]
+        else:
+            try:
+                targets = hubo_targets.make_targets(json.load(open(dump)), seed, p, per, standoff, tmin, tmax)
+            except ValueError as e:
+                die("%s pile %d: %s" % (name, p + 1, e))
+            reach_text = hubo_targets.sections(targets)
         with open(os.path.join(pdir, "targets.json"), "w") as fh:
             json.dump(targets, fh, indent=1)
         for mode in ("fixed", "optimise"):
-            rt = _set(ptext, "body", "pelvis", mode) + "\n" + hubo_targets.sections(targets)
+            rt = _set(ptext, "body", "pelvis", mode) + "\n" + reach_text
             runs.append(("%s-pile%02d-%s" % (name, p + 1, "baseline" if mode == "fixed" else "pelvis"), rt,
-                         {"pile": p + 1, "pelvis": mode, "seed": seed + p, "objects": dump}))
+                         {"pile": p + 1, "pelvis": mode, "seed": seed + p, "objects": dump, "targets": kind}))
     return runs
 
 
@@ -128,8 +143,13 @@ def aggregate(name, members, transport, out_dir):
             os.path.join(m["dir"], "ctl.json")) else {}
         body = ctl.get("body", {})
         reaches = body.get("reaches", [])
+        last = [f for f in (m["report"].get("faults") or []) if f.get("severity", 1) > 0]
         for r in reaches:
             r["pile"] = m["meta"]["pile"]
+            if not r["run"] and r["reason"] == "not run":
+                # the run itself ended before this reach (armctl stops on some faults, or the scenario's timeout)
+                r["reason"] = "not run: the run ended first (status %s%s)" % (
+                    m["report"].get("status"), "; last fault: " + last[-1].get("text", "")[:80] if last else "")
         by[m["meta"]["pelvis"]] += reaches
         common[m["meta"]["pelvis"]].append(m["report"])
         piles.append({"run": m["name"], "pile": m["meta"]["pile"], "pelvis": m["meta"]["pelvis"],
@@ -192,6 +212,45 @@ def aggregate(name, members, transport, out_dir):
         "piles": piles,
         "reaches": {"pelvis": by["optimise"], "baseline": by["fixed"]},
     }
+    # issue 19: what separates the claims (reaching without singularity vs reaching further)
+    kind = members[0]["meta"].get("targets", "grasp") if members else "grasp"
+    nb = len(by["fixed"])
+    rep["result"] = "singularity" if kind == "singular" else "reach_extension"
+    rep["targets_kind"] = kind
+    not_run = [dict(pile=r["pile"], reach=r["reach"], pelvis=k, reason=r["reason"])
+               for k, v in (("optimise", by["optimise"]), ("fixed", by["fixed"])) for r in v if not r["run"]]
+    rep["targets_not_run"] = len(not_run)
+    rep["not_run"] = not_run
+    rep["singular_rate"] = co["singular"] / n if n else None
+    rep["failed_rate"] = co["failed"] / n if n else None
+    rep["baseline_singular_rate"] = cf["singular"] / nb if nb else None
+    # a failed reach that came near the inescapable singularity in either attempt (cycles under the upper-arm threshold:
+    # for these targets the stall at the elbow's stretch limit, which is the singularity) failed BY the
+    # singularity; one that failed without coming near it (a wrist limit, a fault, a refusal) is counted
+    # as not reached for another reason
+    def near_fail(x):
+        return x["outcome"] == "failed" and x["run"] and (
+            x.get("inescapable_cycles", 0) > 0 or x.get("first_inescapable_cycles", 0) > 0)
+
+    rep["baseline_failed_at_singularity"] = sum(1 for x in by["fixed"] if near_fail(x))
+    rep["baseline_unreachable_rate"] = (sum(1 for x in by["fixed"] if x["outcome"] == "failed" and not near_fail(x))
+                                        / nb if nb else None)
+    rep["baseline_singular_or_failed_at_singularity_rate"] = ((cf["singular"] + rep["baseline_failed_at_singularity"])
+                                                              / nb if nb else None)
+    rep["recoveries"] = sum(1 for v in by.values() for r in v if r.get("fault_recovered"))
+    rep["react_moves"] = sum(r.get("react_moves", 0) for r in by["optimise"])
+    rep["near_cycles"] = {k: {c: sum((r.get("near_cycles") or {}).get(c, 0) for r in v)
+                              for c in ("escapable", "inescapable", "any")}
+                          for k, v in (("pelvis", by["optimise"]), ("baseline", by["fixed"]))}
+    pt = {}
+    for k, v in (("pelvis", by["optimise"]), ("baseline", by["fixed"])):
+        for r in v:
+            e = pt.setdefault((r["pile"], r["reach"]), {"pile": r["pile"], "reach": r["reach"]})
+            e[k] = {"outcome": r["outcome"], "run": r["run"], "reason": r["reason"],
+                    "min_upper_arm_m3": r["min_upper_arm_m3"], "near_cycles": r.get("near_cycles"),
+                    "r_target_m": r["r_target_m"], "r_final_m": r["r_final_m"], "pelvis_moved": r["pelvis_moved"],
+                    "react_moves": r.get("react_moves", 0)}
+    rep["per_target"] = [pt[k] for k in sorted(pt)]
     os.makedirs(out_dir, exist_ok=True)
     with open(os.path.join(out_dir, "report.json"), "w") as fh:
         json.dump(rep, fh, indent=2)

@@ -29,7 +29,7 @@ static void setup(void)
 {
     scenario_t s;
     char err[512];
-    if (scenario_config_load("config/scenarios/wam7_singular_approach.ini", &s, err, sizeof err) != 0 ||
+    if (scenario_config_load("config/scenarios/wam7_square_singular_approach.ini", &s, err, sizeof err) != 0 ||
         scenario_load_robot(&s, &fx.m, err, sizeof err) != 0) {
         fail_msg("%s", err);
     }

@@ -91,6 +91,8 @@ typedef struct {
     bool stalled_at_stretch;    /* REB ended within 0.05 rad of its -11.59° limit: the stretch singularity */
     int cycles;
     redundancy_error_t last_error;
+    double final_q[7];          /* the arm's joints at the end (rad) */
+    double min_margin_rad[7];   /* each joint's least distance to its limits along the reach (rad) */
 } reach_result_t;
 
 /**
