@@ -106,6 +106,70 @@ int ctl_startup(ctl_t *c)
 
 void ctl_source_text(const char *source, char *out, size_t len) { ctl_escape_text(source, out, len); }
 
+/* The yaw (rad) of unit quaternion q = (w, x, y, z) about the world's z axis. */
+static double quat_yaw(const double q[4])
+{
+    return atan2(2.0 * (q[0] * q[3] + q[1] * q[2]), 1.0 - 2.0 * (q[2] * q[2] + q[3] * q[3]));
+}
+
+/*
+ * ARM_PELVIS_CMD (lcm_link checked its fields) into the whole-body layer: MODE_TARGET's pose as the
+ * pelvis variables (x, y, height above the nominal stance, yaw), MODE_AUTO's target position as the
+ * wrist centre to bring into the shell. app_body_pelvis_command validates, limits and acts. 0, or -1
+ * with the reason in why.
+ */
+static int pelvis_command(ctl_t *c, const armlcm_pelvis_command_t *m, char *why, size_t len)
+{
+    app_pelvis_cmd_t pc;
+    memset(&pc, 0, sizeof pc);
+    pc.command_id = m->command_id;
+    pc.mode = m->mode;
+    pc.target_u[0] = m->target.position_m[0];
+    pc.target_u[1] = m->target.position_m[1];
+    pc.target_u[2] = m->target.position_m[2] - r_to_double(whole_body_nominal_height(&c->S->wb_body));
+    pc.target_u[3] = quat_yaw(m->target.quat_wxyz);
+    memcpy(pc.wrist_world_m, m->target.position_m, sizeof pc.wrist_world_m);
+    pc.max_speed_m_s = m->max_speed_m_s;
+    pc.max_angular_speed_rad_s = m->max_angular_speed_rad_s;
+    if (app_body_pelvis_command(&c->body, &c->app, &pc, why, len) != 0) {
+        return -1;
+    }
+    if (!c->quiet) {
+        fprintf(stderr, "armctl: pelvis command %d taken (mode %d)\n", (int)m->command_id, (int)m->mode);
+    }
+    return 0;
+}
+
+/* ARM_WHOLE_BODY_STATUS from the whole-body layer (the humanoid). */
+static void telem_whole_body(ctl_t *c)
+{
+    app_body_status_t st;
+    app_body_status(&c->body, &st);
+    armlcm_whole_body_status_t w;
+    memset(&w, 0, sizeof w);
+    w.utime = (int64_t)llround(c->app.t_s * 1e6);
+    w.command_id = st.command_id;
+    w.mode = (int8_t)st.mode;
+    w.optimiser_state = (int8_t)st.optimiser_state;
+    double h0 = r_to_double(whole_body_nominal_height(&c->S->wb_body));
+    const double *u[2] = {st.u_actual, st.u_target};
+    armlcm_pose_t *pose[2] = {&w.pelvis_actual, &w.pelvis_target};
+    for (int k = 0; k < 2; k++) {
+        pose[k]->position_m[0] = u[k][0];
+        pose[k]->position_m[1] = u[k][1];
+        pose[k]->position_m[2] = h0 + u[k][2];
+        pose[k]->quat_wxyz[0] = cos(u[k][3] / 2);
+        pose[k]->quat_wxyz[3] = sin(u[k][3] / 2);
+    }
+    w.class_before = (int8_t)st.class_before;
+    w.class_after = (int8_t)st.class_after;
+    w.manipulability_before = st.manipulability_before;
+    w.manipulability_after = st.manipulability_after;
+    w.iterations = st.iterations;
+    w.cost = st.cost;
+    (void)lcm_link_post_whole_body(c->T.link, &w);
+}
+
 /* Operator commands and goals from LCM (validated by lcm_link), at most 8 a cycle. */
 static void intake_lcm(ctl_t *c)
 {
@@ -121,11 +185,13 @@ static void intake_lcm(ctl_t *c)
             bool refused;
             ctl_goal_handle(&c->T, a, &c->flog, &msg.u.goal, &refused);
         } else if (msg.channel == LCM_CH_PELVIS_CMD) {
-            /* valid (lcm_link checked it) but not acted on: say so, never drop it silently */
-            snprintf(why, sizeof why, "pelvis command %d refused: %s", (int)msg.u.pelvis.command_id,
-                     c->S->has_body ? "the scenario's whole-body sequence drives the pelvis (no LCM pelvis commands)"
-                                    : "this robot has no pelvis");
-            app_ctl_refuse(a, why);
+            if (!c->S->has_body) {
+                snprintf(why, sizeof why, "pelvis command %d refused: this robot has no pelvis",
+                         (int)msg.u.pelvis.command_id);
+                app_ctl_refuse(a, why);
+            } else if (pelvis_command(c, &msg.u.pelvis, why, sizeof why) != 0) {
+                app_ctl_refuse(a, why);
+            }
         } else if (msg.channel == LCM_CH_SCENE) {
             if (ctl_obstacles_stage_scene(&c->obstacles, c->obstacles_ready && !c->S->has_body, &msg.u.scene, why,
                                           sizeof why) != 0) {
@@ -253,6 +319,9 @@ static void telemetry(ctl_t *c)
     a->trans_n = 0;
     if (force_status || lcm_link_status_due(c->T.link, (int64_t)a->cycle)) {
         ctl_telem_status(&c->T, a, &c->rs, &c->wb, c->bus_load ? c->bus_load() : 0.0);
+        if (c->S->has_body) {
+            telem_whole_body(c);
+        }
         if (a->moving) {
             ctl_telem_traj(&c->T, a, ARMLCM_TRAJECTORY_STATUS_T_STATE_RUNNING, a->goal.goal_id, "");
         }
@@ -286,6 +355,9 @@ static bool run_over(ctl_t *c)
             c->status = CTL_RUN_COMPLETED;
             return true;
         }
+    }
+    if (S->has_body && a->sup.state != SUP_FAULT && a->sup.state != SUP_ESTOP) {
+        c->t_fault = -1; /* the whole-body sequence recovered from the fault (reset, enable, home) */
     }
     if (a->sup.state == SUP_FAULT || a->sup.state == SUP_ESTOP) {
         if (c->t_fault < 0) {
