@@ -7,6 +7,10 @@
 #                     optimisation, short (2 piles x 4 targets), armctl and the ODE robot
 #                     (arm and pelvis pucks) on the in-process CAN bus (lockstep; the full
 #                     100 targets: make hubo-debris); plus the kinematic 100-target run.
+#   wam7_obstacle_line / wam7_elbow_contact  FCC/OA (Lau & Wai 2002 sec. 2-3): a pole the controller
+#                     knows, and one only the world has (the momentum observer detects the contact);
+#                     each with theta_3 held beside it; wam7_escapable_wrist (Jeong & Lee's escapable
+#                     singularity); in-process CAN, lockstep, with plots.
 
 .PHONY: demo
 demo: deps $(HIL_BINS) $(BUILD)/bin/lcmlog2csv $(BUILD)/bin/hubo_reach
@@ -14,6 +18,11 @@ demo: deps $(HIL_BINS) $(BUILD)/bin/lcmlog2csv $(BUILD)/bin/hubo_reach
 	BUILD=$(BUILD) tools/hil --out $(BUILD)/demo \
 		--set telemetry.joint_state_decimation=5 --set telemetry.ground_truth_decimation=25 \
 		config/scenarios/lau_wai_line.ini:fast_closed config/scenarios/lau_wai_policies.ini
+	@echo "demo: FCC/OA and the escapable singularity on the 7-DOF WAM (in-process CAN, lockstep) ..."
+	BUILD=$(BUILD) tools/hil --transport inproc --out $(BUILD)/demo/wam7 \
+		config/scenarios/wam7_obstacle_line.ini:hierarchy config/scenarios/wam7_obstacle_line.ini:fixed \
+		config/scenarios/wam7_elbow_contact.ini:hierarchy config/scenarios/wam7_elbow_contact.ini:fixed \
+		config/scenarios/wam7_escapable_wrist.ini:hierarchy config/scenarios/wam7_escapable_wrist.ini:fixed
 	@echo "demo: hubo_debris HIL (in-process CAN), short: 2 piles x 4 targets, arm only vs pelvis optimisation ..."
 	BUILD=$(BUILD) tools/hil config/scenarios/hubo_debris.ini --short --transport inproc --out $(BUILD)/demo/hubo_debris
 	@echo "demo: hubo_debris, kinematic (no CAN): 100 seeded reaches, arm only vs pelvis optimisation ..."
