@@ -9,7 +9,7 @@ TESTDIR_VARIANTS_app := double asan
 # armpucks: the loop-step test (test_ctl_step) runs the controller against the emulated pucks on the loopback bus
 TESTDIR_LIBS_app := armapp armpucks armhal armlcmlink armlcmtypes armcfg armcore
 TESTDIR_LDLIBS_app = -linih $(LCM_LDLIBS)
-TESTDIR_EXTRA_SRCS_app := tests/support/test_support.c
+TESTDIR_EXTRA_SRCS_app := tests/support/test_support.c tests/support/app_fixture.c
 
 # libarmapp: the controller's per-cycle logic (app_ctl, app_body) and armctl's parts: the command line
 # (ctl_args), the configuration (ctl_setup), the loop step (ctl_step), goals in (ctl_goal), telemetry

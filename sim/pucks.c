@@ -31,6 +31,7 @@ void pucks_init(pucks_t *pk, const bus_config_t *cfg, pucks_world_t world, int64
     pk->boot_us = (int64_t)(cfg->puck_boot_s * 1e6 + 0.5);
     pk->brake_nm_s_rad = 5.0; /* [PRJ] shorted-winding braking, no published figure */
     pk->auto_activate_at_us = -1;
+    pk->reactivate_at_us = -1;
     for (int i = 0; i < pk->n; i++) {
         const bus_puck_cfg_t *c = &cfg->puck[i];
         puck_emu_t *p = &pk->p[i];
@@ -232,6 +233,9 @@ int64_t pucks_next_event_us(const pucks_t *pk, int64_t now_us)
     if (pk->auto_activate_at_us > now_us && (t < 0 || pk->auto_activate_at_us < t)) {
         t = pk->auto_activate_at_us;
     }
+    if (pk->reactivate_at_us > now_us && (t < 0 || pk->reactivate_at_us < t)) {
+        t = pk->reactivate_at_us;
+    }
     return t;
 }
 
@@ -271,6 +275,17 @@ int pucks_update(pucks_t *pk, int64_t now_us, can_frame_t *out, int max)
         } else if (now_us >= pk->auto_activate_at_us) {
             (void)safety_module_activate(&pk->sm, now_us);
             pk->auto_activate = false;
+        }
+    } else if (pk->operator_reactivate && !pk->auto_activate && pk->sm.ram[42] == 1 &&
+               pk->sm.mode == SAFETY_MODE_IDLE) {
+        /* the operator who saw the module idle the arm (a torque or velocity fault) clears it on the
+         * pendant and presses activate again, a second later: what a reset-and-enable recovery needs */
+        if (pk->reactivate_at_us < 0) {
+            pk->reactivate_at_us = now_us + 1000000;
+        } else if (now_us >= pk->reactivate_at_us) {
+            safety_module_idle(&pk->sm, now_us);
+            (void)safety_module_activate(&pk->sm, now_us);
+            pk->reactivate_at_us = -1;
         }
     }
     if (k < max && safety_module_take_broadcast(&pk->sm, &out[k])) {

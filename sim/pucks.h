@@ -71,6 +71,8 @@ typedef struct {
     double brake_nm_s_rad;       /* IDLE braking, joint N·m per rad/s */
     bool auto_activate;          /* press activate by itself once zeroed (HIL without an operator) */
     int64_t auto_activate_at_us; /* -1 until ZERO = 1 was seen */
+    bool operator_reactivate;    /* after the first activation: an idled module is cleared and activated again */
+    int64_t reactivate_at_us;    /* -1: not scheduled */
     puck_pos_form_t pos_form;    /* form of the position replies (default PUCK_POS_FORM_LIBBARRETT) */
     can_frame_t *rx_log;         /* NULL, or room for rx_log_cap frames the emulation receives */
     int rx_log_cap;

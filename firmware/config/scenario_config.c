@@ -371,6 +371,9 @@ static int handler(void *user, const char *section, const char *key, const char 
         if (strcmp(key, "auto_activate") == 0) {
             return cfg_parse_bool(value, &s->auto_activate) == 0 ? 1 : bad(L, section, key, value, "a boolean");
         }
+        if (strcmp(key, "operator_reactivate") == 0) {
+            return cfg_parse_bool(value, &s->operator_reactivate) == 0 ? 1 : bad(L, section, key, value, "a boolean");
+        }
         if (strcmp(key, "pendant_delay_s") == 0) {
             return parse_positive(L, section, key, value, 0.0, 60.0, &s->pendant_delay_s);
         }

@@ -24,7 +24,9 @@
  *               0 = the controller's), sine_amplitude_rad, sine_period_s
  *   [telemetry] status_rate_hz, joint_state_decimation, ground_truth_decimation
  *   [sim]       auto_activate (press "activate" on the simulated pendant at
- *               start), pendant_delay_s
+ *               start), operator_reactivate (after the safety module idled the
+ *               arm, the simulated operator clears its faults and presses
+ *               "activate" again, 1 s later), pendant_delay_s
  *   [servo]     kp_nm_rad, ki_nm_rad_s, kd_nm_s_rad (one value per joint): the joint
  *               PID in place of the controller's defaults (libbarrett wam7w).
  *               Bounds: 0 <= kp <= 1e5 N*m/rad, ki <= 1e5 N*m/(rad*s), kd <= 1e4
@@ -142,6 +144,7 @@ typedef struct {
     int ground_truth_decimation;
 
     bool auto_activate;
+    bool operator_reactivate;
     double pendant_delay_s;
 
     int n_servo_kp, n_servo_ki, n_servo_kd; /* values given (0 = default) */

@@ -432,6 +432,7 @@ int main(int argc, char **argv)
     sn.period_s = 1.0 / scn.rate_hz;
     sn.lockstep = lockstep;
     sn.auto_activate = scn.auto_activate;
+    sn.operator_reactivate = scn.operator_reactivate;
     memcpy(sn.q0, q0, sizeof q0);
     sn.scene = scn.scene_path[0] ? &scene : NULL;
     sn.on_step = on_step;

@@ -173,6 +173,7 @@ int sim_node_init(sim_node_t *sn, can_if_t *c, char *err, size_t errlen)
     pucks_world_t pw = {.user = sn, .joint_state = world_joint_state, .point_speed = world_point_speed};
     pucks_init(&sn->pk, sn->bus, pw, sn->t_us);
     sn->pk.auto_activate = sn->auto_activate;
+    sn->pk.operator_reactivate = sn->operator_reactivate;
     sn->torque_groups = 0;
     for (int i = 0; i < sn->bus->n_pucks; i++) {
         sn->torque_groups |= 1u << (sn->bus->puck[i].torque_group & 0xFu);

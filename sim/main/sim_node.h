@@ -65,6 +65,7 @@ typedef struct sim_node {
     double period_s;          /* control period the world steps by */
     bool lockstep;
     bool auto_activate;       /* pendant "activate" pressed once zeroed */
+    bool operator_reactivate; /* after the safety module idled: faults cleared, activate again (1 s) */
     double q0[SIM_MAX_JOINTS]; /* start configuration of the arm (rad); a pelvis starts at its home */
     const sim_scene_t *scene;  /* obstacles and debris (sim_world_load_scene), NULL = none */
     /* the commanded line (polyline of goals), for the ground-truth path error */

@@ -112,6 +112,7 @@ static int prepare(const ctl_plant_env_t *env, char *err, size_t errlen)
     sn->period_s = 1.0 / env->rate_hz;
     sn->lockstep = env->lockstep;
     sn->auto_activate = env->scn ? env->scn->auto_activate : true;
+    sn->operator_reactivate = env->scn ? env->scn->operator_reactivate : false;
     memcpy(sn->q0, env->q0, sizeof(double) * (size_t)env->m->n_joints);
     if (env->scn != NULL) {
         set_segments(sn, env);

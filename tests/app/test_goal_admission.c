@@ -8,41 +8,17 @@
 #include "app_ctl.h"
 #include "kinematics.h"
 #include "scenario_config.h"
+#include "app_fixture.h"
 #include "test_support.h"
 
-typedef struct {
-    chain_model_t m;
-    app_params_t p;
-    app_ctl_t a;
-    real_t q[CHAIN_MAX_JOINTS];
-} fx_t;
-
-static fx_t fx;
+static app_fixture_t fx;
 
 static void step1(void);
 
 static void setup_scenario(const char *path)
 {
-    scenario_t s;
-    char err[512];
-    if (scenario_config_load(path, &s, err, sizeof err) != 0 || scenario_load_robot(&s, &fx.m, err, sizeof err) != 0) {
-        fail_msg("%s", err);
-    }
-    double q0[CHAIN_MAX_JOINTS];
-    if (scenario_start_configuration(&s, &fx.m, 3, q0, err, sizeof err) != 0) {
-        fail_msg("%s", err);
-    }
-    app_params_default(&fx.p, &fx.m);
-    fx.p.rp.gain_pos_1_s = R(10.0);
-    for (int i = 0; i < fx.m.n_joints; i++) {
-        fx.q[i] = r_from_double(q0[i]);
-    }
-    if (app_ctl_init(&fx.a, &fx.m, &fx.p, fx.q, err, sizeof err) != 0) {
-        fail_msg("%s", err);
-    }
-    assert_int_equal(app_ctl_event(&fx.a, SUP_EV_STARTUP_OK, APP_FAULT_NONE, "test start-up"), 0);
-    assert_int_equal(app_ctl_command(&fx.a, APP_CMD_ENABLE, "test"), 0);
-    app_ctl_set_pucks_torque(&fx.a, APP_TORQUE_CONFIRMED, "test: pucks in torque mode");
+    app_fixture_load(&fx, path);
+    app_fixture_enable(&fx);
     step1();
     assert_int_equal(fx.a.sup.state, SUP_HOLD);
 }

@@ -11,46 +11,23 @@
 #include "app_obstacles.h"
 #include "kinematics.h"
 #include "scenario_config.h"
+#include "app_fixture.h"
 #include "test_support.h"
 
-typedef struct {
-    chain_model_t m;
-    app_params_t p;
-    app_ctl_t a;
-    app_obstacles_t obs;
-    real_t q[CHAIN_MAX_JOINTS];
-} fx_t;
-
-static fx_t fx;
+static app_fixture_t fx;
+static app_obstacles_t obs;
 
 static void step1(void);
 
 static void setup(void)
 {
-    scenario_t s;
+    app_fixture_load(&fx, "config/scenarios/wam7_square_singular_approach.ini");
+    app_fixture_enable(&fx);
     char err[512];
-    if (scenario_config_load("config/scenarios/wam7_square_singular_approach.ini", &s, err, sizeof err) != 0 ||
-        scenario_load_robot(&s, &fx.m, err, sizeof err) != 0) {
+    if (app_obstacles_init(&obs, "config/robots/wam7_collision.ini", &fx.m, err, sizeof err) != 0) {
         fail_msg("%s", err);
     }
-    double q0[CHAIN_MAX_JOINTS];
-    if (scenario_start_configuration(&s, &fx.m, 3, q0, err, sizeof err) != 0) {
-        fail_msg("%s", err);
-    }
-    app_params_default(&fx.p, &fx.m);
-    for (int i = 0; i < fx.m.n_joints; i++) {
-        fx.q[i] = r_from_double(q0[i]);
-    }
-    if (app_ctl_init(&fx.a, &fx.m, &fx.p, fx.q, err, sizeof err) != 0) {
-        fail_msg("%s", err);
-    }
-    if (app_obstacles_init(&fx.obs, "config/robots/wam7_collision.ini", &fx.m, err, sizeof err) != 0) {
-        fail_msg("%s", err);
-    }
-    app_ctl_set_proximity_source(&fx.a, app_obstacles_proximities, &fx.obs);
-    assert_int_equal(app_ctl_event(&fx.a, SUP_EV_STARTUP_OK, APP_FAULT_NONE, "test"), 0);
-    assert_int_equal(app_ctl_command(&fx.a, APP_CMD_ENABLE, "test"), 0);
-    app_ctl_set_pucks_torque(&fx.a, APP_TORQUE_CONFIRMED, "test: pucks in torque mode");
+    app_ctl_set_proximity_source(&fx.a, app_obstacles_proximities, &obs);
     step1();
     assert_int_equal(fx.a.sup.state, SUP_HOLD);
 }
@@ -74,7 +51,7 @@ static void stage_sphere(int32_t id, vec3_t c, double r)
 {
     app_obstacle_spec_t sp = {2, {r_to_double(c.x[0]), r_to_double(c.x[1]), r_to_double(c.x[2])}, {1, 0, 0, 0}, {r, 0, 0}};
     char why[160];
-    assert_int_equal(app_obstacles_stage(&fx.obs, id, 1, &sp, why, sizeof why), 0);
+    assert_int_equal(app_obstacles_stage(&obs, id, 1, &sp, why, sizeof why), 0);
 }
 
 typedef struct {
@@ -111,15 +88,15 @@ static run_t run(int policy, bool stage_mid)
     for (int k = 0; k < 3000 && (fx.a.moving || k == 0); k++) {
         if (stage_mid && k == 300) {
             stage_sphere(2, c, 0.05);
-            uint64_t applied = fx.obs.scenes_applied;
+            uint64_t applied = obs.scenes_applied;
             step1();
-            assert_int_equal(fx.obs.scenes_applied, applied + 1); /* in effect in the next cycle */
-            assert_int_equal(fx.obs.active_scene_id, 2);
+            assert_int_equal(obs.scenes_applied, applied + 1); /* in effect in the next cycle */
+            assert_int_equal(obs.active_scene_id, 2);
             continue;
         }
         step1();
-        if (fx.obs.n_active > 0 && fx.obs.min_distance_m < 1e8) {
-            r.min_dist_m = fmin(r.min_dist_m, fx.obs.min_distance_m);
+        if (obs.n_active > 0 && obs.min_distance_m < 1e8) {
+            r.min_dist_m = fmin(r.min_dist_m, obs.min_distance_m);
         }
         if (fx.a.tm_valid && fx.a.tm.hier.rule == HIER_RULE_FCC_PROXIMITY) {
             r.fcc_cycles++;
@@ -161,21 +138,21 @@ static void test_bad_scenes_refused(void **state)
     setup();
     char why[160];
     app_obstacle_spec_t sp[2] = {{2, {0.5, 0, 0.5}, {1, 0, 0, 0}, {0.05, 0, 0}}, {7, {0.5, 0.1, 0.5}, {1, 0, 0, 0}, {0.05, 0, 0}}};
-    assert_int_equal(app_obstacles_stage(&fx.obs, 5, 2, sp, why, sizeof why), -1);
+    assert_int_equal(app_obstacles_stage(&obs, 5, 2, sp, why, sizeof why), -1);
     assert_non_null(strstr(why, "unknown shape"));
-    assert_false(fx.obs.have_staged);
+    assert_false(obs.have_staged);
     sp[1].shape = 2;
     sp[1].quat_wxyz[0] = 0.5;
-    assert_int_equal(app_obstacles_stage(&fx.obs, 5, 2, sp, why, sizeof why), -1);
+    assert_int_equal(app_obstacles_stage(&obs, 5, 2, sp, why, sizeof why), -1);
     assert_non_null(strstr(why, "unit quaternion"));
     sp[1].quat_wxyz[0] = 1;
     sp[0].xyz_m[2] = NAN;
-    assert_int_equal(app_obstacles_stage(&fx.obs, 5, 2, sp, why, sizeof why), -1);
+    assert_int_equal(app_obstacles_stage(&obs, 5, 2, sp, why, sizeof why), -1);
     sp[0].xyz_m[2] = 0.5;
     sp[0].size_m[0] = 20;
-    assert_int_equal(app_obstacles_stage(&fx.obs, 5, 2, sp, why, sizeof why), -1);
-    assert_int_equal(app_obstacles_stage(&fx.obs, 5, APP_MAX_OBSTACLES + 1, sp, why, sizeof why), -1);
-    assert_false(fx.obs.have_staged);
+    assert_int_equal(app_obstacles_stage(&obs, 5, 2, sp, why, sizeof why), -1);
+    assert_int_equal(app_obstacles_stage(&obs, 5, APP_MAX_OBSTACLES + 1, sp, why, sizeof why), -1);
+    assert_false(obs.have_staged);
 }
 
 int main(void)

@@ -14,6 +14,7 @@
 #include "kinematics.h"
 #include "scalar_conv.h"
 #include "scenario_config.h"
+#include "app_fixture.h"
 #include "test_support.h"
 
 /* Plant inertias about each axis (kg·m²): the WAM's order of magnitude (rotor inertias reflected
@@ -21,67 +22,45 @@
 static const double inertia[7] = {1.5, 1.2, 0.5, 0.4, 0.006, 0.006, 0.001};
 
 typedef struct {
-    chain_model_t m;
-    app_params_t p;
-    app_ctl_t a;
+    app_fixture_t f;
     double q[CHAIN_MAX_JOINTS], qd[CHAIN_MAX_JOINTS];
     double tau[CHAIN_MAX_JOINTS];
 } fx_t;
 
 static fx_t fx;
-#ifndef STALL_S
-#define STALL_S 0.008
-#endif
 
 static void plant(double dt_s);
 static void cycle(double dt_told);
 
 static void setup(double rate_hz)
 {
-    scenario_t s;
-    char err[512];
-    if (scenario_config_load("config/scenarios/rt_hold_wam7.ini", &s, err, sizeof err) != 0 ||
-        scenario_load_robot(&s, &fx.m, err, sizeof err) != 0) {
-        fail_msg("%s", err);
-    }
-    double q0[CHAIN_MAX_JOINTS];
-    if (scenario_start_configuration(&s, &fx.m, 3, q0, err, sizeof err) != 0) {
-        fail_msg("%s", err);
-    }
-    app_params_default(&fx.p, &fx.m);
-    fx.p.rate_hz = rate_hz;
-    fx.p.rp.period_s = r_from_double(1.0 / rate_hz);
-    real_t qr[CHAIN_MAX_JOINTS];
-    for (int i = 0; i < fx.m.n_joints; i++) {
-        fx.q[i] = q0[i];
+    app_fixture_load(&fx.f, "config/scenarios/rt_hold_wam7.ini");
+    fx.f.p.rate_hz = rate_hz;
+    fx.f.p.rp.period_s = r_from_double(1.0 / rate_hz);
+    for (int i = 0; i < fx.f.m.n_joints; i++) {
+        fx.q[i] = fx.f.q0[i];
         fx.qd[i] = 0;
         fx.tau[i] = 0;
-        qr[i] = r_from_double(q0[i]);
     }
-    if (app_ctl_init(&fx.a, &fx.m, &fx.p, qr, err, sizeof err) != 0) {
-        fail_msg("%s", err);
-    }
-    assert_int_equal(app_ctl_event(&fx.a, SUP_EV_STARTUP_OK, APP_FAULT_NONE, "test"), 0);
-    assert_int_equal(app_ctl_command(&fx.a, APP_CMD_ENABLE, "test"), 0);
-    app_ctl_set_pucks_torque(&fx.a, APP_TORQUE_CONFIRMED, "test: pucks in torque mode");
+    app_fixture_enable(&fx.f);
     cycle(1.0 / rate_hz);
     plant(1.0 / rate_hz);
-    assert_int_equal(fx.a.sup.state, SUP_HOLD);
+    assert_int_equal(fx.f.a.sup.state, SUP_HOLD);
 }
 
 /* The plant for dt_s seconds under the last torques: q̈ = (τ − g_model(q))/I, the gravity the servo
  * compensates being the model's. */
 static void plant(double dt_s)
 {
-    int n = fx.m.n_joints;
+    int n = fx.f.m.n_joints;
     for (double t = 0; t < dt_s - 1e-12; t += 1e-4) {
         real_t qr[CHAIN_MAX_JOINTS], g[CHAIN_MAX_JOINTS];
         for (int i = 0; i < n; i++) {
             qr[i] = r_from_double(fx.q[i]);
         }
         kin_state_t ks;
-        assert_int_equal(kinematics_compute(&fx.m, qr, KIN_REF_TOOL, &ks), KIN_OK);
-        dynamics_gravity_torques(&fx.m, &ks, g);
+        assert_int_equal(kinematics_compute(&fx.f.m, qr, KIN_REF_TOOL, &ks), KIN_OK);
+        dynamics_gravity_torques(&fx.f.m, &ks, g);
         for (int i = 0; i < n; i++) {
             double acc = (fx.tau[i] - r_to_double(g[i])) / inertia[i];
             fx.qd[i] += acc * 1e-4;
@@ -94,15 +73,15 @@ static void plant(double dt_s)
 static void cycle(double dt_told)
 {
     real_t qr[CHAIN_MAX_JOINTS];
-    for (int i = 0; i < fx.m.n_joints; i++) {
+    for (int i = 0; i < fx.f.m.n_joints; i++) {
         qr[i] = r_from_double(fx.q[i]);
     }
     if (dt_told > 0) {
-        app_ctl_set_cycle_time(&fx.a, dt_told);
+        app_ctl_set_cycle_time(&fx.f.a, dt_told);
     }
     app_cycle_out_t out;
-    app_ctl_cycle(&fx.a, qr, true, &out);
-    for (int i = 0; i < fx.m.n_joints; i++) {
+    app_ctl_cycle(&fx.f.a, qr, true, &out);
+    for (int i = 0; i < fx.f.m.n_joints; i++) {
         fx.tau[i] = r_to_double(out.tau_nm[i]);
     }
 }
@@ -117,10 +96,10 @@ static void stall_run(double rate_hz)
     }
     frame_t tool;
     real_t qr[CHAIN_MAX_JOINTS];
-    for (int i = 0; i < fx.m.n_joints; i++) {
+    for (int i = 0; i < fx.f.m.n_joints; i++) {
         qr[i] = r_from_double(fx.q[i]);
     }
-    assert_int_equal(kinematics_fk(&fx.m, qr, &tool), KIN_OK);
+    assert_int_equal(kinematics_fk(&fx.f.m, qr, &tool), KIN_OK);
     app_goal_t g;
     memset(&g, 0, sizeof g);
     g.goal_id = 1;
@@ -131,21 +110,21 @@ static void stall_run(double rate_hz)
     g.loop = APP_LOOP_CLOSED;
     g.policy = APP_POLICY_HIERARCHY;
     char why[APP_REASON_LEN];
-    assert_int_equal(app_ctl_submit_goal(&fx.a, &g, why, sizeof why), 0);
+    assert_int_equal(app_ctl_submit_goal(&fx.f.a, &g, why, sizeof why), 0);
     /* run into the line's cruise, then stall 8 ms */
     for (int k = 0; k < (int)(0.4 * rate_hz); k++) {
         cycle(T);
         plant(T);
     }
-    assert_true(fx.a.moving);
-    double path_t0 = r_to_double(fx.a.rst.path_time_s);
-    plant(STALL_S); /* the loop is stalled: the arm runs on the last torques */
-    cycle(T + STALL_S);
-    double path_t1 = r_to_double(fx.a.rst.path_time_s);
+    assert_true(fx.f.a.moving);
+    double path_t0 = r_to_double(fx.f.a.rst.path_time_s);
+    plant(0.008); /* the loop is stalled: the arm runs on the last torques */
+    cycle(T + 0.008);
+    double path_t1 = r_to_double(fx.f.a.rst.path_time_s);
     /* the estimate right after the stall against the plant's velocity */
     double worst = 0, vmax = 0;
-    for (int i = 0; i < fx.m.n_joints; i++) {
-        worst = fmax(worst, fabs(r_to_double(fx.a.qd[i]) - fx.qd[i]));
+    for (int i = 0; i < fx.f.m.n_joints; i++) {
+        worst = fmax(worst, fabs(r_to_double(fx.f.a.qd[i]) - fx.qd[i]));
         vmax = fmax(vmax, fabs(fx.qd[i]));
     }
     print_message("%g Hz: after an 8 ms stall the velocity estimate is off by %.4f rad/s (fastest joint %.3f rad/s); "
@@ -155,17 +134,17 @@ static void stall_run(double rate_hz)
     assert_true(worst <= 0.3 * vmax);      /* a nominal-period estimate is off by ~4x vmax */
     assert_true(path_t1 - path_t0 > 0.5 * (T + 0.008)); /* the set-point kept up with the time (path scaling may slow it) */
     plant(T);
-    for (int k = 0; k < (int)(3.0 * rate_hz) && fx.a.moving; k++) {
+    for (int k = 0; k < (int)(3.0 * rate_hz) && fx.f.a.moving; k++) {
         cycle(T);
         plant(T);
-        if (fx.a.sup.state == SUP_FAULT) {
-            fail_msg("faulted after the stall: %s", fx.a.faults_n ? fx.a.faults[fx.a.faults_n - 1].text : "?");
+        if (fx.f.a.sup.state == SUP_FAULT) {
+            fail_msg("faulted after the stall: %s", fx.f.a.faults_n ? fx.f.a.faults[fx.f.a.faults_n - 1].text : "?");
         }
     }
-    assert_int_equal(fx.a.sup.state, SUP_HOLD);
-    assert_int_equal(fx.a.met.goals_done, 1);
-    assert_true(fx.a.met.stalls >= 1);
-    assert_near(fx.a.met.stall_max_s, T + 0.008, 1e-9);
+    assert_int_equal(fx.f.a.sup.state, SUP_HOLD);
+    assert_int_equal(fx.f.a.met.goals_done, 1);
+    assert_true(fx.f.a.met.stalls >= 1);
+    assert_near(fx.f.a.met.stall_max_s, T + 0.008, 1e-9);
 }
 
 static void test_stall_500hz(void **state)
@@ -191,8 +170,8 @@ static void test_long_stall_faults(void **state)
     }
     plant(0.06);
     cycle(0.062);
-    assert_int_equal(fx.a.sup.state, SUP_FAULT);
-    assert_int_equal(fx.a.faults[fx.a.faults_n - 1].code, APP_FAULT_STALL);
+    assert_int_equal(fx.f.a.sup.state, SUP_FAULT);
+    assert_int_equal(fx.f.a.faults[fx.f.a.faults_n - 1].code, APP_FAULT_STALL);
 }
 
 int main(void)
