@@ -158,11 +158,17 @@ def inproc():
     # is singularity_default_thresholds()'s singular bound
     ef = rep(out, "wam7_escapable_wrist-fixed")
     eh = rep(out, "wam7_escapable_wrist-hierarchy")
-    check("wam7 escapable singularity, theta_3 fixed: J goes singular (w under w_min, class escapable) or refused",
-          ((ef["min_manipulability"] or 1) < 1e-3 and ef["singularity_events"]["escapable"] > 0) or
+    # the issue's three outcomes with theta_3 held: the blow-up (the joint rates the path would need, many
+    # times the limits) met by the slow-down (path scaling near zero) in the escapable class, J itself
+    # going singular, or a refusal
+    blowup = ((ef["max_unscaled_velocity_ratio"] or 0) > 10.0 and (ef["min_path_scale"] or 1) < 0.1 and
+              ef["singularity_events"]["escapable"] > 0)
+    check("wam7 escapable singularity, theta_3 fixed: the blow-up and slow-down, J singular, or refused",
+          blowup or ((ef["min_manipulability"] or 1) < 1e-3 and ef["singularity_events"]["escapable"] > 0) or
           any(f["name"] in ("solver", "goal_refused") for f in ef["faults"]),
-          "min w %s m^3, events %s, path slowed to %s, faults %s" %
-          (ef["min_manipulability"], ef["singularity_events"], ef["min_path_scale"], [f["text"] for f in ef["faults"]]))
+          "min w %s m^3, events %s, needed %.1fx the velocity limits, path slowed to %s, faults %s" %
+          (ef["min_manipulability"], ef["singularity_events"], ef["max_unscaled_velocity_ratio"] or 0,
+           ef["min_path_scale"], [f["text"] for f in ef["faults"]]))
     esh = (eh["strategy_share"] or {}).get("escape", 0)
     check("wam7 escapable singularity, hierarchy: the escape strategy keeps w above w_min and the line completes",
           eh["status"] == "completed" and eh["goals_done"] == 1 and not eh["faults"] and esh > 0.05 and
