@@ -152,6 +152,7 @@ typedef struct {
     double h0;
     real_t q[CHAIN_MAX_JOINTS];
     real_t mount[WB_N_VARS];
+    bool pucks_idle; /* what the controller asked of the pucks last cycle (the bus answers in the next) */
 } rig_t;
 
 static double g_plan_before_reach = 1.0; /* app_body_params_t.plan_before_reach for the next rig_setup */
@@ -200,13 +201,17 @@ static void rig_setup_parsed(rig_t *r)
     app_body_home_mount(&r->b, r->mount);
     r->h0 = r_to_double(r->mount[WB_Z]);
     assert_int_equal(app_ctl_event(&r->a, SUP_EV_STARTUP_OK, APP_FAULT_NONE, "test"), 0);
-    assert_int_equal(app_ctl_event(&r->a, SUP_EV_ENABLE, APP_FAULT_NONE, "test"), 0);
+    assert_int_equal(app_ctl_request_enable(&r->a, "test"), 0);
+    r->pucks_idle = false; /* enable asked: the pucks switch to torque and confirm by the next cycle */
 }
 
 static void rig_cycle(rig_t *r)
 {
     app_cycle_out_t out;
+    /* the bus as wam_bus reports it: the pucks in the mode the controller asked for last cycle */
+    app_ctl_set_pucks_torque(&r->a, r->pucks_idle ? APP_TORQUE_OFF : APP_TORQUE_CONFIRMED, "rig: pucks");
     app_ctl_cycle(&r->a, r->q, true, &out);
+    r->pucks_idle = out.pucks_idle;
     real_t eff[WB_N_VARS];
     app_body_cycle(&r->b, &r->a, r->mount, 0.005, eff);
     if (out.torque_enabled) {
