@@ -508,3 +508,57 @@ int cfg_ini_parse_file(const char *path, cfg_ini_handler handler, void *user, cf
     free(buf);
     return ret;
 }
+
+int cfg_parse_decimal(const char *s, size_t len, double *out)
+{
+    char tmp[64];
+    size_t i = 0;
+    int digits = 0;
+    if (len == 0 || len >= sizeof tmp) {
+        return -1;
+    }
+    if (s[i] == '+' || s[i] == '-') {
+        i++;
+    }
+    while (i < len && s[i] >= '0' && s[i] <= '9') {
+        i++;
+        digits++;
+    }
+    if (i < len && s[i] == '.') {
+        i++;
+        while (i < len && s[i] >= '0' && s[i] <= '9') {
+            i++;
+            digits++;
+        }
+    }
+    if (digits == 0) {
+        return -1;
+    }
+    if (i < len && (s[i] == 'e' || s[i] == 'E')) {
+        int ed = 0;
+        i++;
+        if (i < len && (s[i] == '+' || s[i] == '-')) {
+            i++;
+        }
+        while (i < len && s[i] >= '0' && s[i] <= '9') {
+            i++;
+            ed++;
+        }
+        if (ed == 0) {
+            return -1;
+        }
+    }
+    if (i != len) {
+        return -1;
+    }
+    memcpy(tmp, s, len);
+    tmp[len] = '\0';
+    errno = 0;
+    char *end;
+    double d = strtod(tmp, &end);
+    if (*end != '\0' || errno == ERANGE || !isfinite(d)) {
+        return -1; /* ERANGE: beyond the doubles, or a denormal like 5e-324 */
+    }
+    *out = d;
+    return 0;
+}

@@ -87,6 +87,13 @@ int cfg_check_range(struct cfg_error_s *e, const char *section, const char *key,
 /** Parses one number (see above) into *out. Returns 0 or -1 (not a number). */
 int cfg_parse_double(const char *text, double *out);
 
+/**
+ * A decimal number only, len characters at s: [+-] digits [. digits] [e [+-] digits]; no hex, inf,
+ * nan, blanks or pi; finite, neither beyond the doubles nor a denormal (ERANGE). The command-line
+ * tools' values. Returns 0 with *out, or -1.
+ */
+int cfg_parse_decimal(const char *s, size_t len, double *out);
+
 /** Parses exactly n comma-separated numbers. Returns 0 or -1. */
 int cfg_parse_vector(const char *text, double *out, int n);
 

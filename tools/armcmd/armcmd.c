@@ -30,6 +30,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "cfg_parse.h"
 #include "lcm_link.h"
 #include "scene_obstacles.h"
 
@@ -129,60 +130,8 @@ static int bad_opt(opt_id_t id, const char *fmt, const char *value)
     return 2;
 }
 
-/* A decimal number only: [+-] digits [. digits] [e [+-] digits]; finite, no overflow or underflow. */
-static int strict_number(const char *s, size_t len, double *out)
-{
-    char tmp[64];
-    size_t i = 0;
-    int digits = 0;
-    if (len == 0 || len >= sizeof tmp) {
-        return -1;
-    }
-    if (s[i] == '+' || s[i] == '-') {
-        i++;
-    }
-    while (i < len && s[i] >= '0' && s[i] <= '9') {
-        i++;
-        digits++;
-    }
-    if (i < len && s[i] == '.') {
-        i++;
-        while (i < len && s[i] >= '0' && s[i] <= '9') {
-            i++;
-            digits++;
-        }
-    }
-    if (digits == 0) {
-        return -1;
-    }
-    if (i < len && (s[i] == 'e' || s[i] == 'E')) {
-        int ed = 0;
-        i++;
-        if (i < len && (s[i] == '+' || s[i] == '-')) {
-            i++;
-        }
-        while (i < len && s[i] >= '0' && s[i] <= '9') {
-            i++;
-            ed++;
-        }
-        if (ed == 0) {
-            return -1;
-        }
-    }
-    if (i != len) {
-        return -1;
-    }
-    memcpy(tmp, s, len);
-    tmp[len] = '\0';
-    errno = 0;
-    char *end;
-    double d = strtod(tmp, &end);
-    if (*end != '\0' || errno == ERANGE || !isfinite(d)) {
-        return -1; /* ERANGE: beyond the doubles, or a denormal like 5e-324 */
-    }
-    *out = d;
-    return 0;
-}
+/* A decimal number only (cfg_parse_decimal). */
+static int strict_number(const char *s, size_t len, double *out) { return cfg_parse_decimal(s, len, out); }
 
 /* Exactly n comma-separated decimal numbers. Returns 0 or -1. */
 static int parse_vec(const char *s, double *out, int n)

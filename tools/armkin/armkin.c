@@ -24,6 +24,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "cfg_parse.h"
 #include "kinematics.h"
 #include "robot_config.h"
 #include "scalar_conv.h"
@@ -97,60 +98,8 @@ static int fail(const char *arg, const char *msg, const char *value)
     return 2;
 }
 
-/* A decimal number only: [+-] digits [. digits] [e [+-] digits] (no hex, inf, nan, blanks). */
-static int strict_number(const char *s, size_t len, double *out)
-{
-    char tmp[64];
-    size_t i = 0;
-    int digits = 0;
-    if (len == 0 || len >= sizeof tmp) {
-        return -1;
-    }
-    if (s[i] == '+' || s[i] == '-') {
-        i++;
-    }
-    while (i < len && s[i] >= '0' && s[i] <= '9') {
-        i++;
-        digits++;
-    }
-    if (i < len && s[i] == '.') {
-        i++;
-        while (i < len && s[i] >= '0' && s[i] <= '9') {
-            i++;
-            digits++;
-        }
-    }
-    if (digits == 0) {
-        return -1;
-    }
-    if (i < len && (s[i] == 'e' || s[i] == 'E')) {
-        int ed = 0;
-        i++;
-        if (i < len && (s[i] == '+' || s[i] == '-')) {
-            i++;
-        }
-        while (i < len && s[i] >= '0' && s[i] <= '9') {
-            i++;
-            ed++;
-        }
-        if (ed == 0) {
-            return -1;
-        }
-    }
-    if (i != len) {
-        return -1;
-    }
-    memcpy(tmp, s, len);
-    tmp[len] = '\0';
-    errno = 0;
-    char *end;
-    double d = strtod(tmp, &end);
-    if (*end != '\0' || errno == ERANGE || !isfinite(d)) {
-        return -1;
-    }
-    *out = d;
-    return 0;
-}
+/* A decimal number only: no hex, inf, nan, blanks (cfg_parse_decimal). */
+static int strict_number(const char *s, size_t len, double *out) { return cfg_parse_decimal(s, len, out); }
 
 /* Parses "a,b,c" into v (at most max decimal numbers). Returns the count, or -1 with the reason in why. */
 static int parse_list(const char *s, double *v, int max, char *why, size_t whylen)
