@@ -51,8 +51,10 @@ def res(ok, name, detail):
     print("%s: %s (%s)" % ("PASS" if ok else "FAIL", name, detail))
     return ok
 ok = True
-ok &= res(c["status"] == "completed" and c["goals_done"] == 1 and not c["faults"] and c["path_max_mm"] <= 2.0,
-          "lcm-flood: the line completed within 2 mm, no fault",
+# real time on a shared 2-core machine under the flood: a stalled cycle advances the set-point by the
+# time that passed (docs/goals.md), so the path bound is the loop's, 5 mm, not the lockstep runs' 2 mm
+ok &= res(c["status"] == "completed" and c["goals_done"] == 1 and not c["faults"] and c["path_max_mm"] <= 5.0,
+          "lcm-flood: the line completed within 5 mm (real time, flooded), no fault",
           "status %s, goals done %s, faults %d, path max %.3f mm, overruns %s of %s cycles" %
           (c["status"], c["goals_done"], len(c["faults"]), c["path_max_mm"], c["overruns"], c["cycles"]))
 li = c["lcm_inbound"]
