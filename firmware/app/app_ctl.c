@@ -984,7 +984,6 @@ static bool cycle_measure(app_ctl_t *a, const real_t *q_meas, kin_state_t *ks, d
         dt = fmax(0.25 * a->dt_s, a->dt_meas_s);
         a->dt_meas_s = 0;
     }
-    a->dt_last_s = dt;
     a->t_s += dt;
     memcpy(a->q, q_meas, sizeof(real_t) * (size_t)n);
     const real_t *qd = velocity_filter_update_dt(&a->vf, a->q, r_from_double(dt));

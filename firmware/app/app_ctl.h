@@ -199,7 +199,6 @@ typedef struct {
     int n;
     double dt_s;      /* the nominal period (s) */
     double dt_meas_s; /* the next cycle's measured span (app_ctl_set_cycle_time), 0 = nominal */
-    double dt_last_s; /* the span the last cycle used (s) */
     uint32_t cycle;
     double t_s;
 
