@@ -6,18 +6,6 @@
 
 #include "scene_obstacles.h"
 
-/* R = Rz(yaw)·Ry(pitch)·Rx(roll) as a unit quaternion (w, x, y, z). */
-static void rpy_to_quat(const double rpy[3], double q[4])
-{
-    double cr = cos(rpy[0] / 2), sr = sin(rpy[0] / 2);
-    double cp = cos(rpy[1] / 2), sp = sin(rpy[1] / 2);
-    double cy = cos(rpy[2] / 2), sy = sin(rpy[2] / 2);
-    q[0] = cr * cp * cy + sr * sp * sy;
-    q[1] = sr * cp * cy - cr * sp * sy;
-    q[2] = cr * sp * cy + sr * cp * sy;
-    q[3] = cr * cp * sy - sr * sp * cy;
-}
-
 int ctl_obstacles_setup(ctl_t *c, char *err, size_t errlen)
 {
     const ctl_setup_t *S = c->S;
@@ -63,7 +51,7 @@ int ctl_obstacles_setup(ctl_t *c, char *err, size_t errlen)
         spec[k].shape = so[k].shape;
         memcpy(spec[k].xyz_m, so[k].xyz_m, sizeof spec[k].xyz_m);
         memcpy(spec[k].size_m, so[k].size_m, sizeof spec[k].size_m);
-        rpy_to_quat(so[k].rpy_rad, spec[k].quat_wxyz);
+        coll_rpy_to_quat(so[k].rpy_rad, spec[k].quat_wxyz);
     }
     if (app_obstacles_stage(&c->obstacles, 0, n, spec, err, errlen) != 0) {
         return -1;

@@ -352,3 +352,14 @@ int coll_obstacle_make(int shape, const double xyz_m[3], const double R[9], cons
         return -1;
     }
 }
+
+void coll_rpy_to_quat(const double rpy_rad[3], double q[4])
+{
+    double cr = cos(rpy_rad[0] / 2), sr = sin(rpy_rad[0] / 2);
+    double cp = cos(rpy_rad[1] / 2), sp = sin(rpy_rad[1] / 2);
+    double cy = cos(rpy_rad[2] / 2), sy = sin(rpy_rad[2] / 2);
+    q[0] = cr * cp * cy + sr * sp * sy;
+    q[1] = sr * cp * cy - cr * sp * sy;
+    q[2] = cr * sp * cy + sr * cp * sy;
+    q[3] = cr * cp * sy - sr * sp * cy;
+}

@@ -75,4 +75,7 @@ int coll_obstacle_make(int shape, const double xyz_m[3], const double R[9], cons
 /** R (row-major) = Rz(yaw)·Ry(pitch)·Rx(roll) from rpy (rad). */
 void coll_rpy_to_R(const double rpy_rad[3], double R[9]);
 
+/** The same rotation as a unit quaternion q = (w, x, y, z). */
+void coll_rpy_to_quat(const double rpy_rad[3], double q[4]);
+
 #endif

@@ -31,6 +31,7 @@
 #include <unistd.h>
 
 #include "cfg_parse.h"
+#include "collision_config.h"
 #include "lcm_link.h"
 #include "scene_obstacles.h"
 
@@ -424,13 +425,7 @@ int main(int argc, char **argv)
             ob[k].kind = ARMLCM_OBSTACLE_T_KIND_OBSTACLE;
             ob[k].shape = (int8_t)so[k].shape;
             memcpy(ob[k].pose.position_m, so[k].xyz_m, sizeof ob[k].pose.position_m);
-            double cr = cos(so[k].rpy_rad[0] / 2), sr = sin(so[k].rpy_rad[0] / 2);
-            double cp = cos(so[k].rpy_rad[1] / 2), sp = sin(so[k].rpy_rad[1] / 2);
-            double cy = cos(so[k].rpy_rad[2] / 2), sy = sin(so[k].rpy_rad[2] / 2);
-            ob[k].pose.quat_wxyz[0] = cr * cp * cy + sr * sp * sy;
-            ob[k].pose.quat_wxyz[1] = sr * cp * cy - cr * sp * sy;
-            ob[k].pose.quat_wxyz[2] = cr * sp * cy + sr * cp * sy;
-            ob[k].pose.quat_wxyz[3] = cr * cp * sy - sr * sp * cy;
+            coll_rpy_to_quat(so[k].rpy_rad, ob[k].pose.quat_wxyz);
             memcpy(ob[k].size_m, so[k].size_m, sizeof ob[k].size_m);
         }
         r = lcm_link_check_scene(&sc);
