@@ -623,11 +623,18 @@ wam_bus_err_t wam_bus_request_positions(wam_bus_t *wb)
             send_marker(wb, i);
         }
     }
-    /* the torque-mode confirmation: one GET MODE to the WAM group, every puck answers */
-    if (e == WAM_BUS_OK && wb->torque.state == WAM_TORQUE_PENDING &&
+    /* the torque-mode confirmation: one GET MODE to the WAM group, every puck answers. Asked again only
+     * once the last one is answered by all (some not yet in TORQUE) or is a property timeout old (lost):
+     * a new GET MODE while the last one's replies are still on the way would make the count of frames
+     * depend on when the host reads them, not on what the pucks said. */
+    wam_torque_t *t = &wb->torque;
+    if (e == WAM_BUS_OK && t->state == WAM_TORQUE_PENDING &&
+        (t->replies >= wb->n || can_now_us(wb->can) - t->t_get_us >= s_to_us(wb->cfg->property_timeout_s)) &&
         puck_encode_get(&f, PUCK_GRP_WAM, puck_prop_code(PUCK_TABLE_MOTOR_175, PUCK_P_MODE)) == PUCK_OK &&
         send(wb, &f) == WAM_BUS_OK) {
-        wb->torque.mode_gets++;
+        t->mode_gets++;
+        t->replies = 0;
+        t->t_get_us = can_now_us(wb->can);
     }
     return e;
 }
@@ -698,6 +705,7 @@ static void note_mode(wam_bus_t *wb, int m, int32_t mode)
     }
     t->mode[m] = mode;
     t->confirmed[m] = mode == PUCK_MODE_TORQUE;
+    t->replies++;
     bool all = true;
     for (int i = 0; i < wb->n; i++) {
         all = all && t->confirmed[wb->cfg->puck[i].motor - 1];
@@ -940,6 +948,8 @@ wam_bus_err_t wam_bus_pucks_mode(wam_bus_t *wb, int mode, double timeout_s, bool
         puck_encode_get(&f, PUCK_GRP_WAM, puck_prop_code(PUCK_TABLE_MOTOR_175, PUCK_P_MODE)) == PUCK_OK) {
         e = send(wb, &f);
         t->mode_gets += e == WAM_BUS_OK ? 1u : 0u;
+        t->replies = 0;
+        t->t_get_us = can_now_us(wb->can);
     }
     return e;
 }

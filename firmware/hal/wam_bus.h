@@ -160,6 +160,8 @@ typedef struct {
     bool confirmed[PUCK_MAX_MOTORS];   /* by motor */
     int32_t mode[PUCK_MAX_MOTORS];     /* MODE last read back, by motor (-1: no reply yet) */
     uint64_t mode_gets;                /* GET MODE frames sent for it */
+    int replies;                       /* MODE replies to the last GET MODE so far */
+    int64_t t_get_us;                  /* when the last GET MODE was sent */
 } wam_torque_t;
 
 typedef struct {

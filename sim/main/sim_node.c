@@ -477,6 +477,12 @@ int sim_node_run(sim_node_t *sn, int64_t budget_us)
         if (!sn->stepping) {
             sn->stepping = true;
             sn->next_step_wall_us = wall_us() + (int64_t)llround(sn->period_s * 1e6);
+            /* the bus figures are the stepped run's: start-up's frames (wall-clock paced) stay out of
+             * the first cycle's load and are counted apart */
+            sn->startup_frames_rx = sn->frames_rx - 1;
+            sn->startup_frames_tx = sn->frames_tx;
+            bus_time_cycle_init(&sn->cyc, sn->bus->bitrate_bit_s, (int64_t)llround(sn->period_s * 1e9));
+            (void)bus_time_cycle_add(&sn->cyc, &in);
         }
         if (sn->lockstep) {
             sn->got_groups |= 1u << (in.id & 0xFu);
@@ -504,8 +510,13 @@ void sim_node_write_json(const sim_node_t *sn, FILE *f)
     fprintf(f, "  \"can_cycle_bits_max\": %lld,\n", (long long)sn->cycle_bits_max);
     fprintf(f, "  \"can_cycle_frames_max\": %d,\n", sn->cycle_frames_max);
     fprintf(f, "  \"can_cycles_not_fitting\": %llu,\n", (unsigned long long)sn->cycles_not_fitting);
-    fprintf(f, "  \"sim_frames_rx\": %llu,\n", (unsigned long long)sn->frames_rx);
-    fprintf(f, "  \"sim_frames_tx\": %llu,\n", (unsigned long long)sn->frames_tx);
+    /* a run that never reached torque has no stepped part: all its frames are start-up's */
+    uint64_t su_rx = sn->stepping ? sn->startup_frames_rx : sn->frames_rx;
+    uint64_t su_tx = sn->stepping ? sn->startup_frames_tx : sn->frames_tx;
+    fprintf(f, "  \"sim_frames_rx\": %llu,\n", (unsigned long long)(sn->frames_rx - su_rx));
+    fprintf(f, "  \"sim_frames_tx\": %llu,\n", (unsigned long long)(sn->frames_tx - su_tx));
+    fprintf(f, "  \"sim_startup_frames_rx\": %llu,\n", (unsigned long long)su_rx);
+    fprintf(f, "  \"sim_startup_frames_tx\": %llu,\n", (unsigned long long)su_tx);
     fprintf(f, "  \"gt_path_max_mm\": %.6f,\n", sn->gt_path_max_m * 1e3);
     fprintf(f, "  \"gt_path_max_t_s\": %.4f,\n", sn->gt_path_max_t_s);
     fprintf(f, "  \"gt_max_joint_velocity_ratio\": %.6f,\n", sn->gt_qd_ratio_max);

@@ -104,6 +104,9 @@ typedef struct sim_node {
     uint64_t gt_n;
     double gt_limit_margin_min_rad;
     uint64_t frames_rx, frames_tx;
+    /* the counts at the first torque frame: start-up runs on the wall clock (its retries and
+     * wait-for-idle polls depend on the host's load), the stepped run after it does not */
+    uint64_t startup_frames_rx, startup_frames_tx;
     int64_t last_rx_wall_us;  /* wall time of the last frame received */
 
     /* robot–obstacle ground truth (contacts, distances; sim/obstacle_truth.h) */

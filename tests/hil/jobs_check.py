@@ -20,7 +20,10 @@ TIMING = {"wall_s", "period_min_us", "period_mean_us", "period_max_us", "period_
 # last safe-hold frames sent just before the thread is stopped (a shutdown race, armctl.c: safe_hold,
 # then plant.stop): +-1 frame from run to run, measured in make hubo-debris serial vs --jobs 2
 SHUTDOWN_RACE = {"sim_frames_rx"}
-SKIP = TIMING | SHUTDOWN_RACE
+# start-up runs on the wall clock (per-ID scan timeouts, retries, wait-for-idle polls): its frame
+# counts follow the host's load; the stepped run's counts and bus load (sim_node.c) do not
+STARTUP = {"sim_startup_frames_rx", "sim_startup_frames_tx"}
+SKIP = TIMING | SHUTDOWN_RACE | STARTUP
 FAILS = 0
 
 
@@ -73,7 +76,7 @@ def main():
             diffs += ["%s%s" % (os.path.relpath(pa, a), p) for p in d]
             files += 1
             numbers += sum(1 for k, v in ja.items() if isinstance(v, float) and k not in TIMING)
-    check("the same reports serially and with --jobs 2 (timing keys and sim_frames_rx excepted)", files >= 9 and not diffs,
+    check("the same reports serially and with --jobs 2 (timing keys, start-up frame counts and sim_frames_rx excepted)", files >= 9 and not diffs,
           "%d files compared, %d float figures at top level, differences: %s" %
           (files, numbers, ", ".join(diffs[:8]) or "none"))
     rep = json.load(open(os.path.join(b, "report.json")))
