@@ -56,6 +56,11 @@ faults: $(BUILD)/asan/bin/armhil $(BUILD)/bin/armhil
 TEST_LABELS += armctl-interrupt
 TEST_CMD_armctl-interrupt := BUILD=$(BUILD) tests/app/armctl_interrupt.sh
 
+# func-length: no function in firmware/app over 120 lines (issue 16: the loop step, goal intake and the
+# whole-body sequence as named stages a newcomer can read and test)
+TEST_LABELS += func-length
+TEST_CMD_func-length := tools/check-function-length 120 firmware/app
+
 # armctl-deps: the controller binary carries no simulator and no ODE (nm: no sim_/dWorld/pucks_ symbols;
 # ldd: no libode), host and (after make cross) aarch64
 TEST_LABELS += armctl-deps

@@ -409,7 +409,8 @@ static void finish_reach(app_body_t *b, app_ctl_t *a, app_reach_outcome_t o, con
             g.loop = APP_LOOP_CLOSED;
             g.policy = APP_POLICY_HIERARCHY;
             char why[APP_REASON_LEN];
-            if (app_ctl_submit_goal(a, &g, why, sizeof why) == 0) {
+            /* admitted over the next cycles: BODY_PH_RETRACT waits for the line (or its refusal) to end */
+            if (app_ctl_post_goal(a, &g, why, sizeof why) == 0) {
                 b->phase = BODY_PH_RETRACT;
                 b->t_phase_s = 0;
                 return;
@@ -471,6 +472,30 @@ static void start_reach(app_body_t *b, app_ctl_t *a)
     b->t_phase_s = 0;
 }
 
+/* Posts the reach's line b->leg (app_ctl_post_goal: admitted over the next cycles); a refusal at once
+ * ends the reach (failed, with the reason). 0 if taken. */
+static int post_leg(app_body_t *b, app_ctl_t *a)
+{
+    const frame_t *to = &b->leg_target[b->leg];
+    app_goal_t g;
+    memset(&g, 0, sizeof g);
+    g.goal_id = 1000 + 2 * b->idx + b->leg;
+    for (int i = 0; i < 3; i++) {
+        g.target_m[i] = r_to_double(to->p.x[i]);
+    }
+    g.has_orientation = true;
+    quat_from_frame(to, g.target_quat_wxyz);
+    g.speed_m_s = b->leg == 0 ? b->p.speed_m_s : b->p.approach_speed_m_s;
+    g.loop = APP_LOOP_CLOSED;
+    g.policy = APP_POLICY_HIERARCHY;
+    char why[APP_REASON_LEN];
+    if (app_ctl_post_goal(a, &g, why, sizeof why) != 0) {
+        finish_reach(b, a, BODY_REACH_FAILED, why);
+        return -1;
+    }
+    return 0;
+}
+
 static void start_arm(app_body_t *b, app_ctl_t *a)
 {
     app_reach_result_t *r = &b->res[b->idx];
@@ -487,22 +512,36 @@ static void start_arm(app_body_t *b, app_ctl_t *a)
     for (int i = 0; i < 3; i++) {
         via.p.x[i] = r_sub(via.p.x[i], r_mul(r_from_double(b->p.approach_m), b->target_arm.R.m[i][2]));
     }
-    const frame_t *leg[2] = {&via, &b->target_arm};
-    for (int k = b->p.approach_m > 0 ? 0 : 1; k < 2; k++) {
-        app_goal_t g;
-        memset(&g, 0, sizeof g);
-        g.goal_id = 1000 + 2 * b->idx + k;
-        for (int i = 0; i < 3; i++) {
-            g.target_m[i] = r_to_double(leg[k]->p.x[i]);
-        }
-        g.has_orientation = true;
-        quat_from_frame(leg[k], g.target_quat_wxyz);
-        g.speed_m_s = k == 0 ? b->p.speed_m_s : b->p.approach_speed_m_s;
-        g.loop = APP_LOOP_CLOSED;
-        g.policy = APP_POLICY_HIERARCHY;
-        char why[APP_REASON_LEN];
-        if (app_ctl_submit_goal(a, &g, why, sizeof why) != 0) {
+    b->leg_target[0] = via;
+    b->leg_target[1] = b->target_arm;
+    b->leg = b->p.approach_m > 0 ? 0 : 1;
+    if (post_leg(b, a) == 0) {
+        b->phase = BODY_PH_ADMIT;
+        b->t_phase_s = 0;
+    }
+}
+
+/* BODY_PH_ADMIT: the posted line's verdict. Admitted: the next line is posted (it waits in the
+ * controller's queue behind the running one) or the arm phase starts; refused: the reach failed with
+ * the controller's reason, as every other goal's refusal. */
+static void admit_leg(app_body_t *b, app_ctl_t *a)
+{
+    char why[APP_REASON_LEN];
+    app_verdict_t v = app_ctl_goal_verdict(a, 1000 + 2 * b->idx + b->leg, why, sizeof why);
+    if (v == APP_VERDICT_PENDING) {
+        if (b->t_phase_s > b->p.timeout_s) {
+            snprintf(why, sizeof why, "timeout: the line's admission did not end within %.1f s", b->p.timeout_s);
             finish_reach(b, a, BODY_REACH_FAILED, why);
+        }
+        return;
+    }
+    if (v != APP_VERDICT_ACCEPTED) {
+        finish_reach(b, a, BODY_REACH_FAILED, why);
+        return;
+    }
+    if (b->leg == 0) {
+        b->leg = 1;
+        if (post_leg(b, a) != 0) {
             return;
         }
     }
@@ -618,40 +657,149 @@ static void take_outcome(app_body_t *b, app_ctl_t *a)
     }
 }
 
-static void sequence(app_body_t *b, app_ctl_t *a, double dt, const kin_state_t *ks)
+/*
+ * The controller faulted (or was E-stopped) during the sequence: the reach it hit gets its outcome, and
+ * the recovery starts (BODY_PH_RECOVER), unless there were too many. True when it acted.
+ */
+static bool stage_fault(app_body_t *b, app_ctl_t *a)
 {
     bool faulted = a->sup.state == SUP_FAULT || a->sup.state == SUP_ESTOP;
-    if (faulted && b->phase != BODY_PH_DONE && b->phase != BODY_PH_RECOVER) {
+    if (!faulted || b->phase == BODY_PH_DONE || b->phase == BODY_PH_RECOVER) {
+        return false;
+    }
+    char why[APP_REASON_LEN];
+    snprintf(why, sizeof why, "controller %s: %.120s", supervisor_state_name(a->sup.state), a->state_reason);
+    /* the reach this fault hit has its outcome; one between reaches (WAIT) has not started */
+    b->rec_advance = b->phase != BODY_PH_WAIT;
+    if (b->phase != BODY_PH_WAIT && b->phase != BODY_PH_RETURN && b->phase != BODY_PH_RETRACT) {
+        app_reach_result_t *r = &b->res[b->idx];
+        r->outcome = BODY_REACH_FAILED;
+        snprintf(r->reason, sizeof r->reason, "%s", why);
+        r->duration_s = a->t_s - r->t_start_s;
+        r->pelvis_track_max_m = b->track_max_m;
+        r->min_torso_distance_m = b->min_torso_distance_m;
+    }
+    if (b->phase != BODY_PH_WAIT) {
+        b->res[b->idx].fault_recovered = true;
+    }
+    b->retry = false;
+    b->react_pending = false;
+    if (++b->recoveries > APP_BODY_MAX_RECOVERIES) {
+        char txt[APP_REASON_LEN];
+        snprintf(txt, sizeof txt, "not run: more than %d fault recoveries; the last %.90s", APP_BODY_MAX_RECOVERIES,
+                 why);
+        if (b->rec_advance) {
+            b->idx++;
+        }
+        abandon(b, txt);
+        return true;
+    }
+    b->phase = BODY_PH_RECOVER;
+    b->rec_step = 0;
+    b->t_phase_s = 0;
+    return true;
+}
+
+/* BODY_PH_ARM: the lines run; the pelvis reacts to the inescapable measure, a line stalled at a joint's
+ * limit margin or running past the timeout ends the reach (failed), an ended line settles. */
+static void stage_arm(app_body_t *b, app_ctl_t *a, double dt, const kin_state_t *ks)
+{
+    observe_arm(b, a, ks);
+    if (b->react_pending) {
+        start_react(b, a);
+        return;
+    }
+    b->stall_s = a->tm_valid && r_to_double(a->tm.path_scale) < 1e-6 && a->tm.scale_reason == RED_LIMIT_POSITION
+                     ? b->stall_s + dt
+                     : 0.0;
+    if (b->stall_s > b->p.stall_s) {
         char why[APP_REASON_LEN];
-        snprintf(why, sizeof why, "controller %s: %.120s", supervisor_state_name(a->sup.state), a->state_reason);
-        /* the reach this fault hit has its outcome; one between reaches (WAIT) has not started */
-        b->rec_advance = b->phase != BODY_PH_WAIT;
-        if (b->phase != BODY_PH_WAIT && b->phase != BODY_PH_RETURN && b->phase != BODY_PH_RETRACT) {
-            app_reach_result_t *r = &b->res[b->idx];
-            r->outcome = BODY_REACH_FAILED;
-            snprintf(r->reason, sizeof r->reason, "%s", why);
-            r->duration_s = a->t_s - r->t_start_s;
-            r->pelvis_track_max_m = b->track_max_m;
-            r->min_torso_distance_m = b->min_torso_distance_m;
-        }
-        if (b->phase != BODY_PH_WAIT) {
-            b->res[b->idx].fault_recovered = true;
-        }
-        b->retry = false;
-        b->react_pending = false;
-        if (++b->recoveries > APP_BODY_MAX_RECOVERIES) {
-            char txt[APP_REASON_LEN];
-            snprintf(txt, sizeof txt, "not run: more than %d fault recoveries; the last %.90s", APP_BODY_MAX_RECOVERIES,
-                     why);
-            if (b->rec_advance) {
-                b->idx++;
-            }
-            abandon(b, txt);
-            return;
-        }
-        b->phase = BODY_PH_RECOVER;
-        b->rec_step = 0;
+        snprintf(why, sizeof why, "stalled at joint %d's limit margin for %.1f s", a->tm.scale_joint, b->p.stall_s);
+        b->stall_s = 0;
+        finish_reach(b, a, BODY_REACH_FAILED, why);
+        return;
+    }
+    if (app_ctl_idle_motion(a) && a->sup.state == SUP_HOLD) {
+        b->phase = BODY_PH_ARM_SETTLE;
         b->t_phase_s = 0;
+    } else if (b->t_phase_s > b->p.timeout_s) {
+        char why[APP_REASON_LEN];
+        if (a->tm_valid && r_to_double(a->tm.path_scale) < 1e-6 && a->tm.scale_reason == RED_LIMIT_POSITION) {
+            snprintf(why, sizeof why, "timeout: the line stalled at joint %d's limit margin for %.1f s",
+                     a->tm.scale_joint, b->p.timeout_s);
+        } else {
+            snprintf(why, sizeof why, "timeout: the arm's line did not end within %.1f s", b->p.timeout_s);
+        }
+        finish_reach(b, a, BODY_REACH_FAILED, why);
+    }
+}
+
+/* BODY_PH_RETURN: back at the start pose, the next reach (or the second attempt of this one) waits. */
+static void stage_return(app_body_t *b, app_ctl_t *a)
+{
+    if (!a->homing && app_ctl_idle_motion(a) && pelvis_settled(b) && arm_at_rest(a)) {
+        if (b->retry) {
+            b->retry = false;
+            b->attempt = 1;
+        } else if (b->rec_advance) {
+            b->idx++;
+            b->attempt = 0;
+        } else {
+            b->attempt = 0; /* a fault between reaches: the reach that had not started runs now */
+        }
+        b->rec_advance = true;
+        b->phase = b->idx < b->n_reaches ? BODY_PH_WAIT : BODY_PH_DONE;
+    } else if (b->t_phase_s > b->p.timeout_s) {
+        b->idx++;
+        /* the start pose is not regained: the rest cannot run fairly */
+        abandon(b, "not run: the arm and pelvis did not regain the start pose after the previous reach");
+    }
+}
+
+/* BODY_PH_RECOVER, as an operator would: reset the fault, enable (armctl puts the pucks back in torque
+ * mode), home. */
+static void stage_recover(app_body_t *b, app_ctl_t *a, double dt)
+{
+    if (b->t_phase_s > APP_BODY_RECOVER_TIMEOUT_S) {
+        char txt[APP_REASON_LEN];
+        snprintf(txt, sizeof txt, "not run: the fault recovery did not get back to hold within %.0f s (state %s: %.60s)",
+                 APP_BODY_RECOVER_TIMEOUT_S, supervisor_state_name(a->sup.state), a->state_reason);
+        if (b->rec_advance) {
+            b->idx++;
+        }
+        abandon(b, txt);
+        return;
+    }
+    if (a->sup.state == SUP_FAULT || a->sup.state == SUP_ESTOP) {
+        /* (again, when a second fault came during the recovery) */
+        if (app_ctl_command(a, APP_CMD_RESET, "whole-body recovery") == 0) {
+            b->rec_step = 1;
+            b->rec_rest_s = 0;
+        }
+    } else if (b->rec_step <= 1 && a->sup.state == SUP_IDLE) {
+        /* enable only once the braked arm has come to rest (0.3 s under 0.05 rad/s on every joint): an
+         * enable into a moving arm tripped the safety module's velocity fault (measured) */
+        bool still = true;
+        for (int i = 0; i < a->n; i++) {
+            still = still && fabs(r_to_double(a->qd[i])) < 0.05;
+        }
+        b->rec_rest_s = still ? b->rec_rest_s + dt : 0.0;
+        if (b->rec_rest_s >= 0.3 && app_ctl_command(a, APP_CMD_ENABLE, "whole-body recovery") == 0) {
+            b->rec_step = 2;
+        }
+    } else if (a->sup.state == SUP_HOLD) {
+        bool adv = b->rec_advance;
+        start_return(b, a); /* the arm home to its start, the pelvis to its nominal stance */
+        b->rec_advance = adv;
+        b->t_phase_s = 0;
+    }
+}
+
+/* The reach sequence, one stage per phase: WAIT → PELVIS → ADMIT (each line) → ARM → ARM_SETTLE →
+ * RETRACT → RETURN → WAIT ..., REACT inside ARM, RECOVER after a fault. */
+static void sequence(app_body_t *b, app_ctl_t *a, double dt, const kin_state_t *ks)
+{
+    if (stage_fault(b, a)) {
         return;
     }
     b->t_phase_s += dt;
@@ -667,36 +815,11 @@ static void sequence(app_body_t *b, app_ctl_t *a, double dt, const kin_state_t *
             start_arm(b, a);
         }
         break;
+    case BODY_PH_ADMIT:
+        admit_leg(b, a);
+        break;
     case BODY_PH_ARM:
-        observe_arm(b, a, ks);
-        if (b->react_pending) {
-            start_react(b, a);
-            break;
-        }
-        b->stall_s = a->tm_valid && r_to_double(a->tm.path_scale) < 1e-6 && a->tm.scale_reason == RED_LIMIT_POSITION
-                         ? b->stall_s + dt
-                         : 0.0;
-        if (b->stall_s > b->p.stall_s) {
-            char why[APP_REASON_LEN];
-            snprintf(why, sizeof why, "stalled at joint %d's limit margin for %.1f s", a->tm.scale_joint,
-                     b->p.stall_s);
-            b->stall_s = 0;
-            finish_reach(b, a, BODY_REACH_FAILED, why);
-            break;
-        }
-        if (app_ctl_idle_motion(a) && a->sup.state == SUP_HOLD) {
-            b->phase = BODY_PH_ARM_SETTLE;
-            b->t_phase_s = 0;
-        } else if (b->t_phase_s > b->p.timeout_s) {
-            char why[APP_REASON_LEN];
-            if (a->tm_valid && r_to_double(a->tm.path_scale) < 1e-6 && a->tm.scale_reason == RED_LIMIT_POSITION) {
-                snprintf(why, sizeof why, "timeout: the line stalled at joint %d's limit margin for %.1f s",
-                         a->tm.scale_joint, b->p.timeout_s);
-            } else {
-                snprintf(why, sizeof why, "timeout: the arm's line did not end within %.1f s", b->p.timeout_s);
-            }
-            finish_reach(b, a, BODY_REACH_FAILED, why);
-        }
+        stage_arm(b, a, dt, ks);
         break;
     case BODY_PH_ARM_SETTLE:
         observe_arm(b, a, ks);
@@ -710,23 +833,7 @@ static void sequence(app_body_t *b, app_ctl_t *a, double dt, const kin_state_t *
         }
         break;
     case BODY_PH_RETURN:
-        if (!a->homing && app_ctl_idle_motion(a) && pelvis_settled(b) && arm_at_rest(a)) {
-            if (b->retry) {
-                b->retry = false;
-                b->attempt = 1;
-            } else if (b->rec_advance) {
-                b->idx++;
-                b->attempt = 0;
-            } else {
-                b->attempt = 0; /* a fault between reaches: the reach that had not started runs now */
-            }
-            b->rec_advance = true;
-            b->phase = b->idx < b->n_reaches ? BODY_PH_WAIT : BODY_PH_DONE;
-        } else if (b->t_phase_s > b->p.timeout_s) {
-            b->idx++;
-            /* the start pose is not regained: the rest cannot run fairly */
-            abandon(b, "not run: the arm and pelvis did not regain the start pose after the previous reach");
-        }
+        stage_return(b, a);
         break;
     case BODY_PH_REACT:
         observe_arm(b, a, ks);
@@ -736,40 +843,7 @@ static void sequence(app_body_t *b, app_ctl_t *a, double dt, const kin_state_t *
         }
         break;
     case BODY_PH_RECOVER:
-        /* as an operator would: reset the fault, enable (armctl puts the pucks back in torque mode), home */
-        if (b->t_phase_s > APP_BODY_RECOVER_TIMEOUT_S) {
-            char txt[APP_REASON_LEN];
-            snprintf(txt, sizeof txt, "not run: the fault recovery did not get back to hold within %.0f s (state %s: %.60s)",
-                     APP_BODY_RECOVER_TIMEOUT_S, supervisor_state_name(a->sup.state), a->state_reason);
-            if (b->rec_advance) {
-                b->idx++;
-            }
-            abandon(b, txt);
-            break;
-        }
-        if (a->sup.state == SUP_FAULT || a->sup.state == SUP_ESTOP) {
-            /* (again, when a second fault came during the recovery) */
-            if (app_ctl_command(a, APP_CMD_RESET, "whole-body recovery") == 0) {
-                b->rec_step = 1;
-                b->rec_rest_s = 0;
-            }
-        } else if (b->rec_step <= 1 && a->sup.state == SUP_IDLE) {
-            /* enable only once the braked arm has come to rest (0.3 s under 0.05 rad/s on every joint): an
-             * enable into a moving arm tripped the safety module's velocity fault (measured) */
-            bool still = true;
-            for (int i = 0; i < a->n; i++) {
-                still = still && fabs(r_to_double(a->qd[i])) < 0.05;
-            }
-            b->rec_rest_s = still ? b->rec_rest_s + dt : 0.0;
-            if (b->rec_rest_s >= 0.3 && app_ctl_command(a, APP_CMD_ENABLE, "whole-body recovery") == 0) {
-                b->rec_step = 2;
-            }
-        } else if (a->sup.state == SUP_HOLD) {
-            bool adv = b->rec_advance;
-            start_return(b, a); /* the arm home to its start, the pelvis to its nominal stance */
-            b->rec_advance = adv;
-            b->t_phase_s = 0;
-        }
+        stage_recover(b, a, dt);
         break;
     default:
         break;

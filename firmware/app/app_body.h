@@ -131,8 +131,10 @@ typedef struct {
                                      (classified so, or the upper-arm measure under sing_upper_frac·ε), [2] any */
 } app_reach_result_t;
 
+/* BODY_PH_ADMIT: a reach's line posted (app_ctl_post_goal), its admission verdict awaited over the
+ * following cycles (app_ctl_goal_verdict) before the next line is posted or the arm phase starts. */
 typedef enum { BODY_PH_WAIT = 0, BODY_PH_PELVIS, BODY_PH_ARM, BODY_PH_ARM_SETTLE, BODY_PH_RETRACT,
-               BODY_PH_RETURN, BODY_PH_RECOVER, BODY_PH_REACT, BODY_PH_DONE } app_body_phase_t;
+               BODY_PH_RETURN, BODY_PH_RECOVER, BODY_PH_REACT, BODY_PH_DONE, BODY_PH_ADMIT } app_body_phase_t;
 
 /** Most fault recoveries in one sequence (beyond: the rest is not run, with the reason). */
 #define APP_BODY_MAX_RECOVERIES 8
@@ -188,6 +190,8 @@ typedef struct {
     app_body_phase_t phase;
     double t_phase_s;
     bool arm_done;
+    int leg;                      /* BODY_PH_ADMIT: the reach's line awaiting its verdict (0: the approach point, 1: the target) */
+    frame_t leg_target[2];        /* the two lines' targets (arm base frame) */
 
     /* pelvis servo */
     double h0_m;                  /* nominal waist height above the ground (mount z at u_z = 0) */

@@ -52,18 +52,14 @@ void app_params_default(app_params_t *p, const chain_model_t *m)
     p->rate_hz = 500.0;
     p->velocity_filter_omega_rad_s = 180.0;
     p->line_accel_m_s2 = 2.0;
-    p->line_angular_speed_rad_s = 1.0;
     p->line_angular_accel_rad_s2 = 4.0;
     p->home_vel_frac = 0.3;
     p->tracking_fault_m = 0.05;
     p->velocity_fault_frac = 1.5;
     p->velocity_fault_cycles = 5; /* 10 ms at 500 Hz */
     p->limit_fault_margin_rad = 0.01;
-    p->start_tolerance_m = 0.01;
     p->workspace_z_min_m = -10.0;
-    p->goal_speed_min_m_s = 1e-4;
-    p->goal_speed_max_m_s = 2.0;
-    p->goal_duration_max_s = 3600.0;
+    goal_limits_default(&p->goal);
     p->observer_gain_1_s = 50.0; /* the largest gain that keeps |tau_ext| under 1 N*m in free motion with the
                                   * encoder quantisation and the 180 rad/s filter (docs/obstacles.md) */
     p->stall_fault_s = 0.05; /* half the safety module's 0.1 s heartbeat timeout (wam.md, docs/faults.md) */
@@ -203,6 +199,7 @@ int app_ctl_init(app_ctl_t *a, const chain_model_t *m, const app_params_t *p, co
                  size_t errlen)
 {
     memset(a, 0, sizeof *a);
+    a->verdict_id = -1; /* no goal yet (ids are >= 0) */
     a->p = *p;
     a->m = m;
     a->n = m->n_joints;
@@ -214,6 +211,13 @@ int app_ctl_init(app_ctl_t *a, const chain_model_t *m, const app_params_t *p, co
         !(p->torque_confirm_timeout_s > 0 && p->torque_confirm_timeout_s <= 5.0)) {
         snprintf(err, errlen, "enable: torque ramp %g s or torque-mode confirmation timeout %g s outside (0, 5]",
                  p->torque_ramp_s, p->torque_confirm_timeout_s);
+        return -1;
+    }
+    /* the admission checks a line's reach at one point every APP_REACH_STEP_M: its work is bounded only
+     * while no line is longer than APP_REACH_MAX_STEPS of them */
+    if (!(p->goal.line_length_max_m > 0 && p->goal.line_length_max_m <= APP_REACH_MAX_STEPS * APP_REACH_STEP_M)) {
+        snprintf(err, errlen, "goal line_length_max_m %g m outside (0, %g]", p->goal.line_length_max_m,
+                 APP_REACH_MAX_STEPS * APP_REACH_STEP_M);
         return -1;
     }
     a->dt_s = 1.0 / p->rate_hz;
@@ -302,11 +306,6 @@ int app_ctl_command(app_ctl_t *a, app_cmd_t cmd, const char *source)
         a->queue_n = 0;
     }
     return 0;
-}
-
-static bool finite3(const double *v)
-{
-    return isfinite(v[0]) && isfinite(v[1]) && isfinite(v[2]);
 }
 
 double app_segment_distance(const double p[3], const double a[3], const double b[3])
@@ -431,6 +430,9 @@ static int refuse(app_ctl_t *a, const app_goal_t *g, char *reason, size_t len, c
 {
     snprintf(reason, len, "goal %d refused: %s", (int)g->goal_id, why);
     a->met.goals_refused++;
+    a->verdict_id = g->goal_id;
+    a->verdict_accepted = false;
+    snprintf(a->verdict_reason, sizeof a->verdict_reason, "%s", reason);
     app_fault_event_t *f = NULL;
     if (a->faults_n < APP_MAX_TRANSITIONS) {
         f = &a->faults[a->faults_n++];
@@ -553,38 +555,16 @@ static int hold_now(app_ctl_t *a, const app_goal_t *g, char *reason, size_t len)
 int app_ctl_post_goal(app_ctl_t *a, const app_goal_t *g, char *reason, size_t len)
 {
     char why[APP_REASON_LEN];
-    if (!finite3(g->target_m) || (g->has_start && !finite3(g->start_m)) || !isfinite(g->speed_m_s) ||
-        !isfinite(g->sine_amplitude_rad) || !isfinite(g->sine_period_s)) {
-        return refuse(a, g, reason, len, "a number is NaN or infinite");
-    }
-    if (g->has_orientation) {
-        double n2 = 0;
-        for (int i = 0; i < 4; i++) {
-            if (!isfinite(g->target_quat_wxyz[i])) {
-                return refuse(a, g, reason, len, "orientation is NaN or infinite");
-            }
-            n2 += g->target_quat_wxyz[i] * g->target_quat_wxyz[i];
-        }
-        if (fabs(n2 - 1.0) > 1e-3) {
-            return refuse(a, g, reason, len, "orientation is not a unit quaternion");
-        }
-    }
-    /* a lower bound, not just > 0: a denormal speed is a line that never ends */
-    if (!g->hold && !(g->speed_m_s >= a->p.goal_speed_min_m_s && g->speed_m_s <= a->p.goal_speed_max_m_s)) {
-        snprintf(why, sizeof why, "speed %g m/s outside [%g, %g]", g->speed_m_s, a->p.goal_speed_min_m_s,
-                 a->p.goal_speed_max_m_s);
+    /* the state-free checks against the one set of goal limits (goal_config.h) */
+    goal_request_t rq = {g->hold, g->has_start, g->start_m, g->target_m, g->has_orientation ? g->target_quat_wxyz : NULL,
+                         g->speed_m_s, g->angular_speed_rad_s, g->fixed_joint, a->n, g->policy == APP_POLICY_SINE,
+                         g->sine_amplitude_rad, g->sine_period_s};
+    if (goal_check_request(&a->p.goal, &rq, why, sizeof why) != 0) {
         return refuse(a, g, reason, len, why);
     }
     if (g->policy < 0 || g->policy >= APP_POLICY_COUNT) {
         snprintf(why, sizeof why, "unknown policy %d", g->policy);
         return refuse(a, g, reason, len, why);
-    }
-    if (g->fixed_joint < 0 || g->fixed_joint > a->n) {
-        snprintf(why, sizeof why, "fixed joint %d outside 1..%d", g->fixed_joint, a->n);
-        return refuse(a, g, reason, len, why);
-    }
-    if (g->policy == APP_POLICY_SINE && !(g->sine_period_s > 0)) {
-        return refuse(a, g, reason, len, "sine policy needs a period > 0");
     }
     if (g->policy == APP_POLICY_REGIONS && a->p.rp.n_regions == 0) {
         return refuse(a, g, reason, len, "regions policy but the controller config has no regions");
@@ -612,17 +592,18 @@ int app_ctl_post_goal(app_ctl_t *a, const app_goal_t *g, char *reason, size_t le
             double d = sqrt((g->start_m[0] - p0[0]) * (g->start_m[0] - p0[0]) +
                             (g->start_m[1] - p0[1]) * (g->start_m[1] - p0[1]) +
                             (g->start_m[2] - p0[2]) * (g->start_m[2] - p0[2]));
-            if (d > a->p.start_tolerance_m) {
+            if (d > a->p.goal.start_tolerance_m) {
                 snprintf(why, sizeof why, "line start is %.1f mm from the current set-point (tolerance %.1f mm)",
-                         d * 1e3, a->p.start_tolerance_m * 1e3);
+                         d * 1e3, a->p.goal.start_tolerance_m * 1e3);
                 return refuse(a, g, reason, len, why);
             }
             memcpy(p0, g->start_m, sizeof p0);
         }
     }
     /* Bounded before any IK: nothing beyond the chain's reach sphere (an upper bound: every link's
-     * length plus the tool's, around the base origin) and no line over APP_REACH_MAX_STEPS steps is
-     * admitted, so an admission's work is bounded for any finite goal. */
+     * length plus the tool's, around the base origin) and no line over line_length_max_m (at most
+     * APP_REACH_MAX_STEPS steps, app_ctl_init) is admitted, so an admission's work is bounded for any
+     * finite goal. */
     double reach = app_reach_radius_m(a->m), dist = 0, len_m = 0;
     for (int i = 0; i < 3; i++) {
         double d = g->target_m[i] - r_to_double(a->m->base.p.x[i]);
@@ -636,8 +617,9 @@ int app_ctl_post_goal(app_ctl_t *a, const app_goal_t *g, char *reason, size_t le
                  dist, reach);
         return refuse(a, g, reason, len, why);
     }
-    if (!(len_m <= APP_REACH_MAX_STEPS * APP_REACH_STEP_M)) {
-        snprintf(why, sizeof why, "line of %.3g m is out of the workspace", len_m);
+    if (!(len_m <= a->p.goal.line_length_max_m)) {
+        snprintf(why, sizeof why, "line of %.3g m is out of the workspace (over %.3g m)", len_m,
+                 a->p.goal.line_length_max_m);
         return refuse(a, g, reason, len, why);
     }
     if (a->moving || a->admitting) {
@@ -774,7 +756,7 @@ static int prepare_line(app_ctl_t *a, const app_goal_t *g, char *reason, size_t 
         to.p.x[i] = r_from_double(g->target_m[i]);
     }
     traj_error_t te = traj_line(&a->traj, &from, &to, r_from_double(g->speed_m_s), r_from_double(a->p.line_accel_m_s2),
-                                r_from_double(a->p.line_angular_speed_rad_s),
+                                r_from_double(goal_angular_speed_rad_s(&a->p.goal, g->angular_speed_rad_s)),
                                 r_from_double(a->p.line_angular_accel_rad_s2), position_only);
     if (te != TRAJ_OK) {
         char why[96];
@@ -782,10 +764,10 @@ static int prepare_line(app_ctl_t *a, const app_goal_t *g, char *reason, size_t 
         return refuse(a, g, reason, len, why);
     }
     double dur_s = r_to_double(traj_duration(&a->traj));
-    if (!(dur_s >= 0 && dur_s <= a->p.goal_duration_max_s)) {
+    if (!(dur_s >= 0 && dur_s <= a->p.goal.duration_max_s)) {
         char why[APP_REASON_LEN];
         snprintf(why, sizeof why, "the line would take %.3g s, over the %.0f s a goal may take", dur_s,
-                 a->p.goal_duration_max_s);
+                 a->p.goal.duration_max_s);
         return refuse(a, g, reason, len, why);
     }
     a->adm_gp = gp;
@@ -816,8 +798,29 @@ static int start_goal(app_ctl_t *a, const app_goal_t *g, char *reason, size_t le
     a->moving = true;
     a->settling = false;
     a->settle_s = 0;
+    a->verdict_id = g->goal_id;
+    a->verdict_accepted = true;
+    snprintf(a->verdict_reason, sizeof a->verdict_reason, "%s", why);
     snprintf(reason, len, "%s", why);
     return 0;
+}
+
+app_verdict_t app_ctl_goal_verdict(const app_ctl_t *a, int32_t goal_id, char *reason, size_t len)
+{
+    bool waiting = a->admitting && a->adm_goal.goal_id == goal_id;
+    for (int k = 0; !waiting && k < a->queue_n; k++) {
+        waiting = a->queue[k].goal_id == goal_id;
+    }
+    if (waiting) {
+        snprintf(reason, len, "goal %d admitting", (int)goal_id);
+        return APP_VERDICT_PENDING;
+    }
+    if (a->verdict_id != goal_id) {
+        snprintf(reason, len, "goal %d: no verdict (not posted, or another goal's came since)", (int)goal_id);
+        return APP_VERDICT_UNKNOWN;
+    }
+    snprintf(reason, len, "%s", a->verdict_reason);
+    return a->verdict_accepted ? APP_VERDICT_ACCEPTED : APP_VERDICT_REFUSED;
 }
 
 void app_ctl_refuse(app_ctl_t *a, const char *text) { push_fault(a, APP_FAULT_COMMAND_REFUSED, 0, text); }

@@ -21,6 +21,7 @@
 #include "chain.h"
 #include "filter.h"
 #include "goal_admission.h"
+#include "goal_config.h"
 #include "kinematics.h"
 #include "momentum_observer.h"
 #include "redundancy.h"
@@ -60,18 +61,14 @@ typedef struct {
     double rate_hz;               /* control rate (500 default, 1000 supported) */
     double velocity_filter_omega_rad_s; /* libbarrett: 180 */
     double line_accel_m_s2;       /* |p̈| of the line profiles */
-    double line_angular_speed_rad_s;
-    double line_angular_accel_rad_s2;
+    double line_angular_accel_rad_s2; /* the orientation's angular acceleration (the rate: goal.angular_speed_*) */
     double home_vel_frac;         /* joint move to home: fraction of the joint limits */
     double tracking_fault_m;      /* |p_d − p| beyond this while active → fault (0 = off) */
     double velocity_fault_frac;   /* |q̇_i| > this·q̇max_i ... */
     int velocity_fault_cycles;    /* ... for this many consecutive cycles → fault */
     double limit_fault_margin_rad; /* q outside [q_min − this, q_max + this] → fault */
-    double start_tolerance_m;     /* a line's start must be this close to the current set-point */
     double workspace_z_min_m;     /* targets below this (base frame) are refused (the floor / table) */
-    double goal_speed_min_m_s;    /* a line's speed must be in [min, max] (m/s) ... */
-    double goal_speed_max_m_s;
-    double goal_duration_max_s;   /* ... and its planned duration at most this (s) */
+    goal_limits_t goal;           /* every goal's limits: the controller file's [goal] (goal_config.h) */
     uint32_t admission_work_per_cycle; /* IK iterations a cycle spends admitting a goal (goal_admission.h) */
     double stall_fault_s;         /* a cycle spanning more than this (s, measured) is a fault */
     double observer_gain_1_s;     /* the momentum observer's K (1/s): tau_ext for FCC/OA's torque rule */
@@ -115,6 +112,7 @@ typedef struct {
     bool has_orientation;      /* target orientation (6-D task); else the start orientation is kept */
     double target_quat_wxyz[4];
     double speed_m_s;
+    double angular_speed_rad_s; /* the orientation's rate (6-D task), 0 = goal.angular_speed_default_rad_s */
     int loop;                  /* APP_LOOP_* */
     int policy;                /* APP_POLICY_* */
     int fixed_joint;           /* 1-based; 0 = configured */
@@ -237,6 +235,10 @@ typedef struct {
     uint32_t adm_cycles;
     redundancy_params_t adm_gp;
     frame_t adm_from;
+    /* the last verdict (app_ctl_goal_verdict) */
+    int32_t verdict_id;
+    bool verdict_accepted;
+    char verdict_reason[APP_REASON_LEN];
 
     /* the external joint torques (momentum observer), what FCC/OA's torque rule sees */
     mobs_t obs;
@@ -349,6 +351,18 @@ int app_ctl_move_joints(app_ctl_t *a, const real_t *q, const char *what, const c
  * reason). Returns 0 if taken (admitting or queued), -1 if refused now.
  */
 int app_ctl_post_goal(app_ctl_t *a, const app_goal_t *g, char *reason, size_t len);
+
+/** Where a posted goal is: admitted over the next cycles, started, or refused (app_ctl_goal_verdict). */
+typedef enum { APP_VERDICT_PENDING = 0, APP_VERDICT_ACCEPTED = 1, APP_VERDICT_REFUSED = 2, APP_VERDICT_UNKNOWN = 3 } app_verdict_t;
+
+/**
+ * The verdict on goal goal_id after app_ctl_post_goal took it: PENDING while it is being admitted or
+ * waits in the queue; ACCEPTED once its line started, REFUSED once refused (the reason, as recorded
+ * in the goal_refused fault, in reason), both until the next goal's verdict; UNKNOWN for an id with
+ * no verdict since (never posted, or a later goal's verdict replaced it). A caller inside the cycle
+ * (the whole-body sequence) posts and asks this in the following cycles.
+ */
+app_verdict_t app_ctl_goal_verdict(const app_ctl_t *a, int32_t goal_id, char *reason, size_t len);
 
 /**
  * app_ctl_post_goal, then the admission run to its end at once (unbounded work in this call: for

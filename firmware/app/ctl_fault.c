@@ -89,7 +89,6 @@ void ctl_fault_bad_goal(ctl_fi_goal_t kind, const double tool_p[3], double q1_ma
     m->fixed_joint = ARMLCM_CARTESIAN_GOAL_T_FIXED_JOINT_AUTO;
     m->policy = ARMLCM_CARTESIAN_GOAL_T_POLICY_FIXED;
     m->target.quat_wxyz[0] = 1;
-    m->start.quat_wxyz[0] = 1;
     for (int i = 0; i < 3; i++) {
         m->target.position_m[i] = tool_p[i];
     }

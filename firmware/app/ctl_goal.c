@@ -29,7 +29,7 @@ int ctl_goal_from_lcm(const armlcm_cartesian_goal_t *m, app_goal_t *g, char *why
     g->hold = m->kind == ARMLCM_CARTESIAN_GOAL_T_KIND_HOLD;
     g->has_start = m->kind == ARMLCM_CARTESIAN_GOAL_T_KIND_LINE;
     for (int i = 0; i < 3; i++) {
-        g->start_m[i] = m->start.position_m[i];
+        g->start_m[i] = m->start_m[i];
         g->target_m[i] = m->target.position_m[i];
     }
     g->has_orientation = true;
@@ -37,6 +37,7 @@ int ctl_goal_from_lcm(const armlcm_cartesian_goal_t *m, app_goal_t *g, char *why
         g->target_quat_wxyz[i] = m->target.quat_wxyz[i];
     }
     g->speed_m_s = m->speed_m_s;
+    g->angular_speed_rad_s = m->angular_speed_rad_s;
     g->loop = m->loop;
     g->policy = m->policy;
     g->fixed_joint = m->fixed_joint < 0 ? 0 : m->fixed_joint + 1;

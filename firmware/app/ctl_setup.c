@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "controller_config.h"
+#include "goal_config.h"
 #include "ini_patch.h"
 #include "kinematics.h"
 #include "robot_config.h"
@@ -16,7 +17,7 @@ bool ctl_can_is_inproc(const char *name)
     return name != NULL && (strcmp(name, "inproc") == 0 || strncmp(name, "inproc:", 7) == 0);
 }
 
-/* The controller file with the scenario's [controller_set] patches, into S->P.rp. */
+/* The controller file with the scenario's [controller_set] patches, into S->P.rp and S->P.goal. */
 static int load_controller(ctl_setup_t *S, const ctl_args_t *A, char *err, size_t errlen)
 {
     const scenario_t *scn = &S->scn;
@@ -47,6 +48,10 @@ static int load_controller(ctl_setup_t *S, const ctl_args_t *A, char *err, size_
     snprintf(name, sizeof name, "%s%s", ctl_path,
              S->have_scn && scn->n_controller_set ? " (with the scenario's [controller_set])" : "");
     int cr = controller_config_parse_string(text, name, &S->P.rp, err, errlen);
+    if (cr == 0) {
+        /* the same text's [goal]: the limits every goal is checked against */
+        cr = goal_config_parse_string(text, name, &S->P.goal, err, errlen);
+    }
     free(text);
     if (cr != 0) {
         return -1;

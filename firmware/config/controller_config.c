@@ -297,6 +297,9 @@ static int handler(void *user, const char *section, const char *key, const char 
     if (ridx > 0) {
         return handle_region(L, ridx, section, key, value);
     }
+    if (strcmp(section, "goal") == 0) {
+        return 1; /* the goal limits: goal_config.h loads them from the same file */
+    }
     if (!known_section(section)) {
         cfg_error(L->err, section, key, "unknown section");
         return 0;

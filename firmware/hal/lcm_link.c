@@ -93,7 +93,6 @@ void lcm_link_config_default(lcm_link_config_t *c)
     c->joint_state_decimation = 1;
     c->subscribe = LCM_LINK_SUB_CONTROLLER;
     c->n_joints = 7;
-    c->max_goal_speed_m_s = 2.0;
     c->max_pelvis_speed_m_s = 0.5;
 }
 
@@ -138,12 +137,12 @@ int lcm_link_config_key(lcm_link_config_t *c, const char *key, const char *value
             return -1;
         }
         c->joint_state_decimation = (int)v;
-    } else if (strcmp(key, "max_goal_speed_m_s") == 0 || strcmp(key, "max_pelvis_speed_m_s") == 0) {
+    } else if (strcmp(key, "max_pelvis_speed_m_s") == 0) {
         if (v <= 0 || v > 10) {
             snprintf(msg, msglen, "must be in (0, 10] m/s");
             return -1;
         }
-        *(key[4] == 'g' ? &c->max_goal_speed_m_s : &c->max_pelvis_speed_m_s) = v;
+        c->max_pelvis_speed_m_s = v;
     } else {
         snprintf(msg, msglen, "unknown key");
         return -1;
@@ -504,23 +503,6 @@ static int unit_quat(const double q[4])
     return fabs(n - 1.0) <= 1e-3;
 }
 
-aw_reason_t lcm_link_check_goal(const lcm_link_config_t *c, const armlcm_cartesian_goal_t *g)
-{
-    if (!unit_quat(g->target.quat_wxyz) || (g->kind == ARMLCM_CARTESIAN_GOAL_T_KIND_LINE && !unit_quat(g->start.quat_wxyz))) {
-        return AW_OUT_OF_RANGE;
-    }
-    if (g->kind != ARMLCM_CARTESIAN_GOAL_T_KIND_HOLD && (!(g->speed_m_s > 0) || g->speed_m_s > c->max_goal_speed_m_s)) {
-        return AW_OUT_OF_RANGE;
-    }
-    if (g->fixed_joint >= c->n_joints) {
-        return AW_OUT_OF_RANGE;
-    }
-    if (g->policy == ARMLCM_CARTESIAN_GOAL_T_POLICY_SINE && !(g->sine_period_s > 0)) {
-        return AW_OUT_OF_RANGE;
-    }
-    return AW_OK;
-}
-
 aw_reason_t lcm_link_check_scene(const armlcm_scene_t *s)
 {
     int i, j;
@@ -565,8 +547,10 @@ static aw_reason_t convert(lcm_link_t *L, lcm_link_channel_t ch, const void *dat
     m->recv_utime = now_us();
     switch (ch) {
     case LCM_CH_GOAL:
-        r = aw_decode(t, data, len, &m->u.goal, NULL);
-        return r != AW_OK ? r : lcm_link_check_goal(&L->cfg, &m->u.goal);
+        /* the wire checks only (lengths, finite numbers, enums): what a goal means (unit quaternion,
+         * speeds, fixed joint, reach) is the controller's intake, with every other goal's limits
+         * (goal_config.h, app_ctl_post_goal), so the refusal carries the limit in its reason */
+        return aw_decode(t, data, len, &m->u.goal, NULL);
     case LCM_CH_PELVIS_CMD:
         r = aw_decode(t, data, len, &m->u.pelvis, NULL);
         return r != AW_OK ? r : lcm_link_check_pelvis(&L->cfg, &m->u.pelvis);

@@ -17,7 +17,8 @@
  *
  * Every inbound message is checked on its wire bytes (armlcm_wire's aw_check:
  * length, fingerprint, counts, strings, NaN/inf, enums, ranges) and then for
- * meaning (unit quaternions, positive speeds, sizes, ...); rejections are
+ * meaning (scenes, pelvis commands: unit quaternions, positive speeds, sizes; a
+ * goal's meaning is the controller's intake, goal_config.h); rejections are
  * counted per channel and reason and reported by lcm_link_fill_stats() for
  * the controller status. A rejected message changes nothing else.
  *
@@ -99,22 +100,21 @@ typedef struct {
     double status_rate_hz;        /* controller status rate [Hz] */
     int joint_state_decimation;   /* joint state every N control cycles [cycles] */
     unsigned subscribe;           /* LCM_LINK_SUB bits of the inbound channels */
-    int n_joints;                 /* joints of the arm, bounds a goal's fixed_joint [count] */
-    double max_goal_speed_m_s;    /* a goal faster than this is rejected [m/s] */
+    int n_joints;                 /* joints of the arm [count] */
     double max_pelvis_speed_m_s;  /* a pelvis command faster than this is rejected [m/s] */
 } lcm_link_config_t;
 
 /**
  * Fills the defaults: URL from LCM_DEFAULT_URL or LCM_LINK_DEFAULT_URL,
  * 64 tx / 16 rx slots, 500 Hz control, 50 Hz status, joint state every
- * cycle, the controller's subscriptions, 7 joints, 2 m/s goals, 0.5 m/s pelvis.
+ * cycle, the controller's subscriptions, 7 joints, 0.5 m/s pelvis.
  */
 void lcm_link_config_default(lcm_link_config_t *c);
 
 /**
  * Applies one key of an [lcm] config section (url, tx_queue_slots,
  * rx_queue_slots, status_rate_hz, joint_state_decimation,
- * max_goal_speed_m_s, max_pelvis_speed_m_s). Returns 0, or -1 with a
+ * max_pelvis_speed_m_s). Returns 0, or -1 with a
  * message in msg (unknown key, or a value that does not parse / is out of range).
  */
 int lcm_link_config_key(lcm_link_config_t *c, const char *key, const char *value, char *msg, size_t msglen);
@@ -205,8 +205,6 @@ bool lcm_link_rx_pop(lcm_link_t *link, lcm_link_rx_msg_t *out);
  */
 aw_reason_t lcm_link_inject(lcm_link_t *link, const char *channel, const void *data, int len);
 
-/** Semantic check of a decoded goal (quaternions, speeds, policy parameters). */
-aw_reason_t lcm_link_check_goal(const lcm_link_config_t *c, const armlcm_cartesian_goal_t *g);
 /** Semantic check of a decoded scene (sizes, quaternions, unique ids). */
 aw_reason_t lcm_link_check_scene(const armlcm_scene_t *s);
 /** Semantic check of a decoded pelvis command. */

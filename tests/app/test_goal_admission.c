@@ -109,7 +109,7 @@ static void test_tiny_speeds_refused(void **state)
         assert_non_null(strstr(why, "speed"));
     }
     /* a legal speed whose line would take longer than a goal may */
-    fx.a.p.goal_duration_max_s = 10.0;
+    fx.a.p.goal.duration_max_s = 10.0;
     app_goal_t g = goal_to(4, p[0], p[1], p[2] - 0.05, 1e-3); /* 50 s */
     assert_int_equal(app_ctl_submit_goal(&fx.a, &g, why, sizeof why), -1);
     assert_non_null(strstr(why, "over the 10 s"));
@@ -378,7 +378,7 @@ static void test_admission_property(void **state)
         double d = sqrt(g.target_m[0] * g.target_m[0] + g.target_m[1] * g.target_m[1] +
                         (g.target_m[2] - r_to_double(fx.m.base.p.x[2])) * (g.target_m[2] - r_to_double(fx.m.base.p.x[2])));
         assert_true(d <= reach + 1e-9);
-        assert_true(g.speed_m_s >= fx.a.p.goal_speed_min_m_s && g.speed_m_s <= fx.a.p.goal_speed_max_m_s);
+        assert_true(g.speed_m_s >= fx.a.p.goal.speed_min_m_s && g.speed_m_s <= fx.a.p.goal.speed_max_m_s);
         (void)was_moving;
         /* run a random while, checking each line once when it has started */
         int cycles = (int)(urand() * 600);

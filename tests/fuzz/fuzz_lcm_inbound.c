@@ -75,8 +75,7 @@ static void write_valid_seeds(const char *dir, unsigned char *buf, int max)
     armlcm_cartesian_goal_t g;
     memset(&g, 0, sizeof g);
     g.kind = ARMLCM_CARTESIAN_GOAL_T_KIND_LINE;
-    g.start.position_m[0] = 0.5;
-    g.start.quat_wxyz[0] = 1.0;
+    g.start_m[0] = 0.5;
     g.target.position_m[0] = 0.5;
     g.target.position_m[2] = 0.3;
     g.target.quat_wxyz[0] = 1.0;
@@ -195,16 +194,12 @@ static void check_queued(const lcm_link_rx_msg_t *m)
         const armlcm_cartesian_goal_t *g = &m->u.goal;
         CHECK(g->kind >= 0 && g->kind <= 2 && g->frame >= 0 && g->frame <= 2);
         CHECK(g->loop >= 0 && g->loop <= 1 && g->policy >= 0 && g->policy <= 7);
-        CHECK(pose_ok(&g->target));
-        CHECK(g->kind != ARMLCM_CARTESIAN_GOAL_T_KIND_LINE || pose_ok(&g->start));
-        CHECK(finite_n(g->start.position_m, 3) && finite_n(g->start.quat_wxyz, 4));
+        /* the wire rules only: what a goal means is the controller's intake (goal_config.h) */
+        CHECK(finite_n(g->target.position_m, 3) && finite_n(g->target.quat_wxyz, 4));
+        CHECK(finite_n(g->start_m, 3));
         CHECK(isfinite(g->speed_m_s) && isfinite(g->angular_speed_rad_s));
         CHECK(isfinite(g->sine_amplitude_rad) && isfinite(g->sine_period_s));
-        CHECK(g->kind == ARMLCM_CARTESIAN_GOAL_T_KIND_HOLD ||
-              (g->speed_m_s > 0 && g->speed_m_s <= cfg_.max_goal_speed_m_s));
-        CHECK(g->angular_speed_rad_s >= 0);
-        CHECK(g->fixed_joint >= -1 && g->fixed_joint < cfg_.n_joints);
-        CHECK(g->policy != ARMLCM_CARTESIAN_GOAL_T_POLICY_SINE || g->sine_period_s > 0);
+        CHECK(g->fixed_joint >= -1 && g->fixed_joint <= 15);
         CHECK(g->goal_id >= 0);
         break;
     }

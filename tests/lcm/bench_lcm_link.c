@@ -78,7 +78,6 @@ int main(int argc, char **argv)
     memset(&g, 0, sizeof g);
     g.kind = ARMLCM_CARTESIAN_GOAL_T_KIND_POSE;
     g.target.quat_wxyz[0] = 1;
-    g.start.quat_wxyz[0] = 1;
     g.speed_m_s = 0.1;
     g.fixed_joint = -1;
     goal_len = armlcm_cartesian_goal_t_encode(goal_buf, 0, sizeof goal_buf, &g);

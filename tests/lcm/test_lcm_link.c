@@ -41,7 +41,9 @@ static armlcm_cartesian_goal_t valid_goal(void)
     g.goal_id = 7;
     g.kind = ARMLCM_CARTESIAN_GOAL_T_KIND_LINE;
     g.frame = ARMLCM_CARTESIAN_GOAL_T_FRAME_BASE;
-    pose_identity(&g.start, 0.52, 0.30, 0.67);
+    g.start_m[0] = 0.52;
+    g.start_m[1] = 0.30;
+    g.start_m[2] = 0.67;
     pose_identity(&g.target, -0.01, 0.25, 0.09);
     g.speed_m_s = 0.5;
     g.loop = ARMLCM_CARTESIAN_GOAL_T_LOOP_CLOSED;
@@ -397,35 +399,55 @@ static void test_link_semantic(void **state)
     int n;
     (void)state;
     lcm_link_config_default(&c);
+    /* a goal's meaning is the controller's intake, with every goal's limits (goal_config.h,
+     * tests/app/test_ctl_goal.c): the link passes a non-unit quaternion, 3 m/s, 0 m/s, fixed joint 7
+     * and a sine without a period as they are, and refuses only what the wire rules refuse */
+    {
+        static const struct {
+            double quat_w, speed_m_s, sine_period_s;
+            int8_t fixed_joint, policy;
+        } meaning[] = {
+            {0.5, 0.5, 0, 2, ARMLCM_CARTESIAN_GOAL_T_POLICY_FIXED},
+            {1, 3.0, 0, 2, ARMLCM_CARTESIAN_GOAL_T_POLICY_FIXED},
+            {1, 0.0, 0, 2, ARMLCM_CARTESIAN_GOAL_T_POLICY_FIXED},
+            {1, 0.5, 0, 7, ARMLCM_CARTESIAN_GOAL_T_POLICY_FIXED},
+            {1, 0.5, 0, 2, ARMLCM_CARTESIAN_GOAL_T_POLICY_SINE},
+        };
+        for (unsigned k = 0; k < sizeof meaning / sizeof meaning[0]; k++) {
+            g = valid_goal();
+            g.target.quat_wxyz[0] = meaning[k].quat_w;
+            g.speed_m_s = meaning[k].speed_m_s;
+            g.fixed_joint = meaning[k].fixed_joint;
+            g.policy = meaning[k].policy;
+            n = encode_goal(&g, buf);
+            assert_int_equal(lcm_link_inject(L, "ARM_GOAL", buf, n), AW_OK);
+            assert_true(lcm_link_rx_pop(L, &m));
+            assert_true(m.u.goal.speed_m_s == meaning[k].speed_m_s);
+            assert_true(m.u.goal.target.quat_wxyz[0] == meaning[k].quat_w);
+        }
+    }
     g = valid_goal();
-    g.target.quat_wxyz[0] = 0.5; /* not unit */
+    g.speed_m_s = NAN;
     n = encode_goal(&g, buf);
-    assert_int_equal(lcm_link_inject(L, "ARM_GOAL", buf, n), AW_OUT_OF_RANGE);
+    assert_int_equal(lcm_link_inject(L, "ARM_GOAL", buf, n), AW_NONFINITE);
     g = valid_goal();
-    g.speed_m_s = 3.0; /* over max_goal_speed_m_s */
+    g.policy = 9; /* no such policy */
     n = encode_goal(&g, buf);
-    assert_int_equal(lcm_link_inject(L, "ARM_GOAL", buf, n), AW_OUT_OF_RANGE);
-    g.speed_m_s = 0.0;
-    assert_int_equal(lcm_link_check_goal(&c, &g), AW_OUT_OF_RANGE);
-    g.kind = ARMLCM_CARTESIAN_GOAL_T_KIND_HOLD;
-    assert_int_equal(lcm_link_check_goal(&c, &g), AW_OK);
-    g = valid_goal();
-    g.fixed_joint = 7; /* a 7-joint arm has joints 0..6 */
-    assert_int_equal(lcm_link_check_goal(&c, &g), AW_OUT_OF_RANGE);
+    assert_int_equal(lcm_link_inject(L, "ARM_GOAL", buf, n), AW_BAD_ENUM);
     g = valid_goal();
     g.policy = ARMLCM_CARTESIAN_GOAL_T_POLICY_SINE;
-    assert_int_equal(lcm_link_check_goal(&c, &g), AW_OUT_OF_RANGE);
     g.sine_period_s = 4;
     g.sine_amplitude_rad = 0.3;
-    assert_int_equal(lcm_link_check_goal(&c, &g), AW_OK);
     n = encode_goal(&g, buf);
     assert_int_equal(lcm_link_inject(L, "ARM_GOAL", buf, n), AW_OK);
     assert_true(lcm_link_rx_pop(L, &m));
     assert_int_equal(m.u.goal.goal_id, 7);
     assert_true(fabs(m.u.goal.sine_period_s - 4) == 0);
-    assert_true(fabs(m.u.goal.start.position_m[0] - 0.52) == 0);
+    assert_true(fabs(m.u.goal.start_m[0] - 0.52) == 0);
     lcm_link_channel_counts(L, LCM_CH_GOAL, &cc);
-    assert_int_equal(cc.rejected[AW_OUT_OF_RANGE], 2);
+    assert_int_equal(cc.rejected[AW_NONFINITE], 1);
+    assert_int_equal(cc.rejected[AW_BAD_ENUM], 1);
+    assert_int_equal(cc.rejected[AW_OUT_OF_RANGE], 0);
     {
         /* duplicate obstacle ids, zero size */
         armlcm_obstacle_t o[2];
@@ -507,8 +529,10 @@ static void test_config(void **state)
     assert_int_equal(lcm_link_config_key(&c, "tx_queue_slots", "128", msg, sizeof msg), 0);
     assert_int_equal(c.tx_queue_slots, 128);
     assert_int_equal(lcm_link_config_key(&c, "joint_state_decimation", "2.5", msg, sizeof msg), -1);
-    assert_int_equal(lcm_link_config_key(&c, "max_goal_speed_m_s", "1.5", msg, sizeof msg), 0);
-    assert_true(c.max_goal_speed_m_s == 1.5);
+    assert_int_equal(lcm_link_config_key(&c, "max_pelvis_speed_m_s", "0.25", msg, sizeof msg), 0);
+    assert_true(c.max_pelvis_speed_m_s == 0.25);
+    /* the goal's speed limit is the controller file's [goal] (goal_config.h), not the link's */
+    assert_int_equal(lcm_link_config_key(&c, "max_goal_speed_m_s", "1.5", msg, sizeof msg), -1);
     assert_int_equal(lcm_link_config_key(&c, "bogus", "1", msg, sizeof msg), -1);
     assert_string_equal(msg, "unknown key");
     /* decimation: 500 Hz control, 100 Hz status -> every 5th cycle */

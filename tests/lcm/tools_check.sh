@@ -44,7 +44,7 @@ def one(ch):
     r = list(csv.DictReader(open(p)))
     return r[0] if len(r) == 1 else None
 g, c, p = one("ARM_GOAL"), one("ARM_OPERATOR_CMD"), one("ARM_PELVIS_CMD")
-ok = g is not None and g["goal_id"] == "77" and g["kind"] == "1" and float(g["start.position_m_0"]) == 0.52 \
+ok = g is not None and g["goal_id"] == "77" and g["kind"] == "1" and float(g["start_m_0"]) == 0.52 \
     and float(g["target.position_m_2"]) == 0.09 and g["policy"] == "2" and float(g["sine_period_s"]) == 4 \
     and g["fixed_joint"] == "2" and g["loop"] == "1"
 print(("PASS: " if ok else "FAIL: ") + "the goal arrived with the values given: %s" % (g and {k: g[k] for k in ("goal_id", "kind", "policy", "fixed_joint")}))

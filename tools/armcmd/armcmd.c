@@ -32,6 +32,7 @@
 
 #include "cfg_parse.h"
 #include "collision_config.h"
+#include "goal_config.h"
 #include "lcm_link.h"
 #include "scene_obstacles.h"
 
@@ -316,7 +317,6 @@ int main(int argc, char **argv)
         g.goal_id = (int32_t)(wall_us() / 1000 % 2000000000);
         g.kind = strcmp(verb, "hold") == 0 ? ARMLCM_CARTESIAN_GOAL_T_KIND_HOLD : ARMLCM_CARTESIAN_GOAL_T_KIND_POSE;
         g.target.quat_wxyz[0] = 1;
-        g.start.quat_wxyz[0] = 1;
         g.speed_m_s = 0.05;
         g.loop = ARMLCM_CARTESIAN_GOAL_T_LOOP_CLOSED;
         g.fixed_joint = ARMLCM_CARTESIAN_GOAL_T_FIXED_JOINT_AUTO;
@@ -325,7 +325,7 @@ int main(int argc, char **argv)
             return bad_opt(O_TO, "'%s' is not 3 decimal numbers X,Y,Z", val[O_TO]);
         }
         if (given[O_FROM]) {
-            if (parse_vec(val[O_FROM], g.start.position_m, 3) != 0) {
+            if (parse_vec(val[O_FROM], g.start_m, 3) != 0) {
                 return bad_opt(O_FROM, "'%s' is not 3 decimal numbers X,Y,Z", val[O_FROM]);
             }
             g.kind = ARMLCM_CARTESIAN_GOAL_T_KIND_LINE;
@@ -334,7 +334,6 @@ int main(int argc, char **argv)
             if (parse_vec(val[O_QUAT], g.target.quat_wxyz, 4) != 0) {
                 return bad_opt(O_QUAT, "'%s' is not 4 decimal numbers W,X,Y,Z", val[O_QUAT]);
             }
-            memcpy(g.start.quat_wxyz, g.target.quat_wxyz, sizeof g.start.quat_wxyz);
         }
         if (given[O_SPEED] && parse_vec(val[O_SPEED], &g.speed_m_s, 1) != 0) {
             return bad_opt(O_SPEED, "'%s' is not a decimal number (normal range: no overflow, no denormal)", val[O_SPEED]);
@@ -385,12 +384,21 @@ int main(int argc, char **argv)
             opt_line(stderr, &opts[O_TO]);
             return 2;
         }
-        r = lcm_link_check_goal(&cfg, &g);
-        if (r != AW_OK) {
-            fprintf(stderr, "armcmd: the controller would reject this goal (%s): check the quaternion is unit, "
-                            "0 < speed <= %.3g m/s, the fixed joint < %d, and --sine with a period > 0\n",
-                    aw_reason_name(r), cfg.max_goal_speed_m_s, cfg.n_joints);
-            return 1;
+        {
+            /* the controller's own state-free checks (goal_config.h) with default.ini's [goal] limits */
+            goal_limits_t lim;
+            goal_limits_default(&lim);
+            bool hold = g.kind == ARMLCM_CARTESIAN_GOAL_T_KIND_HOLD;
+            goal_request_t rq = {hold, g.kind == ARMLCM_CARTESIAN_GOAL_T_KIND_LINE, g.start_m, g.target.position_m,
+                                 g.target.quat_wxyz, g.speed_m_s, g.angular_speed_rad_s, g.fixed_joint + 1, cfg.n_joints,
+                                 g.policy == ARMLCM_CARTESIAN_GOAL_T_POLICY_SINE, g.sine_amplitude_rad, g.sine_period_s};
+            char why[160];
+            if (goal_check_request(&lim, &rq, why, sizeof why) != 0) {
+                fprintf(stderr, "armcmd: the controller would reject this goal: %s (the limits of "
+                                "config/controllers/default.ini [goal])\n",
+                        why);
+                return 1;
+            }
         }
         ch = LCM_CH_GOAL;
         n = armlcm_cartesian_goal_t_encode(buf, 0, BUF_MAX, &g);

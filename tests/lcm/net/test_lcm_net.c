@@ -276,7 +276,7 @@ static int valid_payload(lcm_link_channel_t ch, unsigned char *out)
         g.goal_id = 41;
         g.kind = ARMLCM_CARTESIAN_GOAL_T_KIND_POSE;
         g.target = p;
-        g.start = p;
+        memcpy(g.start_m, p.position_m, sizeof g.start_m);
         g.speed_m_s = 0.1;
         g.fixed_joint = -1;
         return armlcm_cartesian_goal_t_encode(out, 0, BUF_MAX, &g);
