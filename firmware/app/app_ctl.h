@@ -338,11 +338,14 @@ int app_ctl_command(app_ctl_t *a, app_cmd_t cmd, const char *source);
 int app_ctl_move_joints(app_ctl_t *a, const real_t *q, const char *what, const char *src);
 
 /**
- * Takes a goal without blocking the cycle. Refused at once (recorded with its reason, nothing
- * moves): NaN/inf, a non-unit quaternion, a speed outside [goal_speed_min_m_s,
- * goal_speed_max_m_s], an unknown policy or fixed joint, a state that takes no goals, homing, a
- * target under the workspace floor or beyond app_reach_radius_m(), a line start off the current
- * set-point, a line over APP_REACH_MAX_STEPS · APP_REACH_STEP_M. A hold acts at once (the motion
+ * Takes a goal without blocking the cycle: every goal's one intake (scenario, ARM_GOAL, the
+ * whole-body sequence), against the limits p.goal (the controller file's [goal], goal_config.h).
+ * Refused at once (recorded with its reason, nothing moves): goal_check_request's checks (NaN/inf,
+ * a non-unit quaternion, a speed outside [speed_min_m_s, speed_max_m_s], an angular speed over
+ * angular_speed_max_rad_s, a fixed joint outside 1..n, a sine without a period), an unknown policy,
+ * a state that takes no goals, homing, a target under the workspace floor or beyond
+ * app_reach_radius_m(), a line start over start_tolerance_m off where the line will start, a line
+ * over line_length_max_m (at most APP_REACH_MAX_STEPS · APP_REACH_STEP_M). A hold acts at once (the motion
  * stops in this cycle's set-point, queued goals and a running admission are cancelled). Otherwise
  * the goal is queued behind what runs or is admitted (admission_ik_iterations_last, the reach of
  * every point of the line and, under policy fixed, its joint path against the limits, see

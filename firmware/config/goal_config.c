@@ -79,9 +79,11 @@ static int handler(void *user, const char *section, const char *key, const char 
 static int load(const char *text, const char *path, goal_limits_t *l, char *err, size_t errlen)
 {
     cfg_error_t e;
-    loader_t L = {&e, l};
     goal_limits_default(l);
     cfg_error_init(&e, path, err, errlen);
+    loader_t L;
+    L.err = &e;
+    L.l = l;
     int ret = text != NULL ? cfg_ini_parse_string(text, handler, &L, &e) : cfg_ini_parse_file(path, handler, &L, &e);
     if (cfg_error_finish(&e, ret) != 0) {
         return -1;

@@ -254,6 +254,39 @@ static void test_fault_recovered_next_reach_runs(void **state)
     assert_int_equal(r.a.sup.state, SUP_HOLD);
 }
 
+/* A reach's lines go through the sliced admission like any goal (issue 16): the line is posted and
+ * nothing moves in the cycle that posts it (BODY_PH_ADMIT, the controller admitting); the arm phase
+ * starts once the verdict is in, with the line running and the second one queued behind it. */
+static void test_reach_waits_for_admission(void **state)
+{
+    (void)state;
+    static rig_t r;
+    rig_setup(&r, scn_two, "optimise");
+    int c = 0, admit_cycles = 0;
+    while (c++ < 200 * 30 && r.b.phase != BODY_PH_ADMIT) {
+        rig_cycle(&r);
+    }
+    assert_int_equal(r.b.phase, BODY_PH_ADMIT);
+    assert_true(r.a.admitting);
+    assert_false(r.a.moving);
+    assert_int_equal(r.a.adm_goal.goal_id, 1000); /* the approach point's line first */
+    char why[APP_REASON_LEN];
+    assert_int_equal(app_ctl_goal_verdict(&r.a, 1000, why, sizeof why), APP_VERDICT_PENDING);
+    while (r.b.phase == BODY_PH_ADMIT && admit_cycles < 200) {
+        assert_false(r.a.moving && r.a.goal.goal_id != 1000);
+        rig_cycle(&r);
+        admit_cycles++;
+    }
+    print_message("reach 1: the approach line admitted in %d cycles (%u IK iterations)\n", admit_cycles,
+                  (unsigned)r.a.met.admission_ik_iterations_last);
+    assert_int_equal(r.b.phase, BODY_PH_ARM);
+    assert_true(r.a.moving);
+    assert_int_equal(r.a.goal.goal_id, 1000);
+    assert_int_equal(r.a.queue_n, 1);
+    assert_int_equal(r.a.queue[0].goal_id, 1001);
+    assert_true(r.a.met.admission_cycles_max <= (uint32_t)admit_cycles);
+}
+
 /* ARM_PELVIS_CMD: refused while the sequence runs and for bad input; taken after it, limited to
  * the command's rate, and reported in the whole-body status. */
 static void test_pelvis_command(void **state)
@@ -364,6 +397,7 @@ int main(void)
         cmocka_unit_test(test_params_errors),
         cmocka_unit_test(test_reach_needs_the_pelvis),
         cmocka_unit_test(test_fault_recovered_next_reach_runs),
+        cmocka_unit_test(test_reach_waits_for_admission),
         cmocka_unit_test(test_pelvis_command),
         cmocka_unit_test(test_pelvis_moves_during_the_reach),
     };

@@ -193,7 +193,7 @@ static void test_speed_limit_from_config(void **state)
 static void test_goal_config_file(void **state)
 {
     (void)state;
-    goal_limits_t d, f;
+    goal_limits_t d, f = {0};
     char err[256];
     goal_limits_default(&d);
     if (goal_config_load("config/controllers/default.ini", &f, err, sizeof err) != 0) {

@@ -2,7 +2,7 @@
  * armcmd - send goals and operator commands to the controller over LCM.
  *
  *   armcmd [OPTIONS] enable|idle|home|estop|reset
- *   armcmd [OPTIONS] goal --to X,Y,Z [--from X,Y,Z] [--quat W,X,Y,Z] [--speed M_S]
+ *   armcmd [OPTIONS] goal --to X,Y,Z [--from X,Y,Z] [--quat W,X,Y,Z] [--speed M_S] [--angular-speed RAD_S]
  *          [--frame base|world|tool] [--loop open|closed] [--fixed-joint N]
  *          [--policy hierarchy|fixed|sine|regions|fcc_oa|sjvem|mjac|ieo]
  *          [--sine AMPLITUDE_RAD,PERIOD_S] [--id N]
@@ -18,8 +18,11 @@
  *
  * Positions in metres, angles in radians, speeds in m/s. --from makes the goal
  * a line (KIND_LINE) from that point; without it the line starts at the
- * current tool pose (KIND_POSE). The message is checked exactly as the
- * controller will check it (aw_check + lcm_link_check_*) before it is sent.
+ * current tool pose (KIND_POSE). The message is checked as the controller
+ * will check it before it is sent: aw_check (the wire), lcm_link_check_* (a
+ * scene's, a pelvis command's meaning) and, for a goal, the controller
+ * intake's state-free checks (goal_check_request) with default.ini's [goal]
+ * limits (a controller run with other limits may still refuse it).
  */
 #include <errno.h>
 #include <lcm/lcm.h>
@@ -57,6 +60,7 @@ typedef enum {
     O_FROM,
     O_QUAT,
     O_SPEED,
+    O_ANGULAR_SPEED,
     O_FRAME,
     O_LOOP,
     O_FIXED_JOINT,
@@ -84,6 +88,8 @@ static const opt_t opts[N_OPTS] = {
     [O_FROM] = {"--from", "X,Y,Z", V_GOAL, "goal: line start (m); without it the line starts at the tool's pose"},
     [O_QUAT] = {"--quat", "W,X,Y,Z", V_GOAL, "goal: target tool orientation, a unit quaternion (default 1,0,0,0)"},
     [O_SPEED] = {"--speed", "M_S", V_GOAL | V_PELVIS, "goal, pelvis: speed along the line (m/s, > 0; default 0.05)"},
+    [O_ANGULAR_SPEED] = {"--angular-speed", "RAD_S", V_GOAL,
+                         "goal: orientation rate (rad/s, >= 0; 0 = the controller's default, the default)"},
     [O_FRAME] = {"--frame", "base|world|tool", V_GOAL, "goal: frame the positions are in (default base)"},
     [O_LOOP] = {"--loop", "open|closed", V_GOAL, "goal: open- or closed-loop tracking (default closed)"},
     [O_FIXED_JOINT] = {"--fixed-joint", "N", V_GOAL,
@@ -337,6 +343,10 @@ int main(int argc, char **argv)
         }
         if (given[O_SPEED] && parse_vec(val[O_SPEED], &g.speed_m_s, 1) != 0) {
             return bad_opt(O_SPEED, "'%s' is not a decimal number (normal range: no overflow, no denormal)", val[O_SPEED]);
+        }
+        if (given[O_ANGULAR_SPEED] && parse_vec(val[O_ANGULAR_SPEED], &g.angular_speed_rad_s, 1) != 0) {
+            return bad_opt(O_ANGULAR_SPEED, "'%s' is not a decimal number (normal range: no overflow, no denormal)",
+                           val[O_ANGULAR_SPEED]);
         }
         if (given[O_FRAME]) {
             if ((k = lookup(val[O_FRAME], frames, 3)) < 0) {

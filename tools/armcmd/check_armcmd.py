@@ -8,7 +8,7 @@ import sys
 
 ARMCMD = sys.argv[1] if len(sys.argv) > 1 else "build/bin/armcmd"
 fails = 0
-OPTIONS = ["--lcm-url", "--dry-run", "--joints", "--help", "--to", "--from", "--quat", "--speed", "--frame",
+OPTIONS = ["--lcm-url", "--dry-run", "--joints", "--help", "--to", "--from", "--quat", "--speed", "--angular-speed", "--frame",
            "--loop", "--fixed-joint", "--policy", "--sine", "--id"]
 
 
@@ -76,6 +76,7 @@ for name, args, want in [
     ("a negative coordinate", ["--dry-run", "goal", "--to", "-0.01,0.25,0.09", "--speed", "1e-3"], "ARM_GOAL"),
     ("options after the command", ["goal", "--to", "0.5,0.1,0.3", "--dry-run", "--joints", "7"], "ARM_GOAL"),
     ("a pelvis target", ["--dry-run", "pelvis", "-0.1,0,0.8", "--speed", "0.05"], "ARM_PELVIS_CMD"),
+    ("an angular speed", ["--dry-run", "goal", "--to", "0.5,0.1,0.3", "--angular-speed", "0.3"], "ARM_GOAL"),
     ("estop", ["--dry-run", "estop"], "ARM_OPERATOR_CMD"),
 ]:
     rc, out, err = run(*args)
@@ -84,5 +85,12 @@ for name, args, want in [
 # the controller's own check still runs after the parse (exit 1)
 rc, out, err = run("--dry-run", "--joints", "4", "goal", "--to", "0.5,0.1,0.3", "--fixed-joint", "4")
 check("armcmd: fixed joint 4 of 4 is the controller's refusal (exit 1)", rc == 1 and "would reject" in err, err)
+# the controller's limits (default.ini [goal]) with the controller's reason
+rc, out, err = run("--dry-run", "goal", "--to", "0.5,0.1,0.3", "--speed", "2.5")
+check("armcmd: 2.5 m/s is refused with the controller's reason (exit 1)",
+      rc == 1 and "speed 2.5 m/s outside [0.0001, 2]" in err, err)
+rc, out, err = run("--dry-run", "goal", "--to", "0.5,0.1,0.3", "--angular-speed", "5")
+check("armcmd: 5 rad/s is refused with the controller's reason (exit 1)",
+      rc == 1 and "angular speed 5 rad/s outside (0, 4.1888]" in err, err)
 
 sys.exit(1 if fails else 0)
