@@ -294,6 +294,8 @@ static void test_rotation_only_goal(void **state)
     }
     quat_of(&t1.R, qe);
     double dot = fabs(qe[0] * q[0] + qe[1] * q[1] + qe[2] * q[2] + qe[3] * q[3]);
+    print_message("rotation-only goal: tool point moved %.3g mm, orientation %.3g rad from the target, %llu cycles\n",
+                  dp * 1e3, 2 * acos(fmin(1.0, dot)), (unsigned long long)fx.a.cycle);
     assert_true(dp < 1e-3);                   /* the tool point stayed */
     assert_true(2 * acos(fmin(1.0, dot)) < 0.01); /* and turned to the target orientation */
     /* a refused goal's verdict carries the reason */
