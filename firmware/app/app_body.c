@@ -797,9 +797,9 @@ void app_body_cycle(app_body_t *b, app_ctl_t *a, const real_t *mount, double dt_
         memset(b->integ, 0, sizeof b->integ);
         b->mv_active = false;
     }
-    /* one kinematics pass of the measured arm serves the torso distances and the reach's singularity watch */
-    kin_state_t ks;
-    const kin_state_t *ksp = kinematics_compute(a->m, a->q, KIN_REF_TOOL, &ks) == KIN_OK ? &ks : NULL;
+    /* the controller's kinematics pass of this cycle's measured arm (app_ctl_cycle ran first) serves the
+     * torso distances and the reach's singularity watch */
+    const kin_state_t *ksp = app_ctl_measured_kinematics(a);
     torso_proximities(b, a, ksp);
     sequence(b, a, dt_s, ksp);
     pelvis_move_step(b, dt_s);

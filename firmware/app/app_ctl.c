@@ -830,6 +830,8 @@ void app_ctl_set_proximities(app_ctl_t *a, const proximity_t *p, int n)
     }
 }
 
+const kin_state_t *app_ctl_measured_kinematics(const app_ctl_t *a) { return a->ks_ok ? &a->ks : NULL; }
+
 bool app_ctl_idle_motion(const app_ctl_t *a)
 {
     return !a->moving && !a->homing && !a->admitting && a->queue_n == 0;
@@ -1161,7 +1163,7 @@ static bool motion_line(app_ctl_t *a, double dt)
     /* a forced policy (one strategy decides, goal_params) and the settling hold see no incidents */
     bool forced = a->settling || (a->goal.policy != APP_POLICY_HIERARCHY && a->goal.policy != APP_POLICY_REGIONS);
     redundancy_input_t in = {
-        .q_meas = a->q, .tau_ext_nm = a->tau_ext_valid && !forced ? a->tau_ext : NULL,
+        .q_meas = a->q, .ks_meas = a->ks_ok ? &a->ks : NULL, .tau_ext_nm = a->tau_ext_valid && !forced ? a->tau_ext : NULL,
         .prox = a->n_prox > 0 && !forced ? a->prox : NULL, .n_prox = forced ? 0 : a->n_prox};
     redundancy_setpoint_t sp;
     a->gp.period_s = r_from_double(dt); /* the set-point advances by the time that really passed */
@@ -1236,9 +1238,9 @@ static void cycle_servo(app_ctl_t *a, bool kin_ok, app_cycle_out_t *out)
 void app_ctl_cycle(app_ctl_t *a, const real_t *q_meas, bool link_ok, app_cycle_out_t *out)
 {
     a->cycle++;
-    kin_state_t ks;
     double dt = a->dt_s;
-    bool kin_ok = cycle_measure(a, q_meas, &ks, &dt);
+    bool kin_ok = cycle_measure(a, q_meas, &a->ks, &dt);
+    a->ks_ok = kin_ok;
     cycle_checks(a, link_ok, kin_ok, dt);
     cycle_admission(a);
     sup_output_t so = supervisor_output(&a->sup);

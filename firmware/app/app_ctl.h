@@ -255,6 +255,10 @@ typedef struct {
     real_t tau[CHAIN_MAX_JOINTS];
     real_t tau_g[CHAIN_MAX_JOINTS];
     int vel_over[CHAIN_MAX_JOINTS]; /* consecutive cycles over the velocity fault level */
+    /* the cycle's one kinematics pass of the measured arm (FK + Jacobian at q, tool reference): gravity,
+     * the observer, the proximities, redundancy_step and the whole-body layer all read it */
+    kin_state_t ks;
+    bool ks_ok;
     double tool_p[3];
     double desired_p[3];
     double path_err_m;
@@ -391,6 +395,12 @@ void app_ctl_cycle(app_ctl_t *a, const real_t *q_meas, bool link_ok, app_cycle_o
 
 /** True when no goal runs or waits. */
 bool app_ctl_idle_motion(const app_ctl_t *a);
+
+/**
+ * The last cycle's kinematics of the measured joints a->q (frames, tool pose, Jacobian at the tool),
+ * or NULL when that pass failed or no cycle ran yet. Valid until the next app_ctl_cycle.
+ */
+const kin_state_t *app_ctl_measured_kinematics(const app_ctl_t *a);
 
 /**
  * An upper bound of the distance (m) from the base origin any tool position of chain m can have:

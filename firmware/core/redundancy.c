@@ -336,16 +336,18 @@ redundancy_error_t redundancy_step(const chain_model_t *m, const redundancy_para
 
     bool closed = p->scheme == SCHEME_CLOSED_LOOP && in != NULL && in->q_meas != NULL;
     const real_t *q_base = closed ? in->q_meas : st->q_cmd;
-    kin_state_t ks;
-    if (kinematics_compute(m, q_base, KIN_REF_TOOL, &ks) != KIN_OK) {
+    /* the caller's pass of q_meas when it made one (app_ctl's one kinematics pass per cycle) */
+    kin_state_t ks_own;
+    const kin_state_t *ksp = closed && in->ks_meas != NULL ? in->ks_meas : &ks_own;
+    if (ksp == &ks_own && kinematics_compute(m, q_base, KIN_REF_TOOL, &ks_own) != KIN_OK) {
         hold_setpoints(m, st, sp);
         return finish(closed ? RED_ERR_BAD_INPUT : RED_ERR_KINEMATICS, st, p, tm);
     }
 
     /* ---- the twist to follow ---- */
     real_t v[6];
-    vec3_t ep = vec3_sub(ref.pose.p, ks.tool.p);
-    vec3_t er = p->task_dim == 6 ? rot_error(&ref.pose.R, &ks.tool.R) : vec3_zero();
+    vec3_t ep = vec3_sub(ref.pose.p, ksp->tool.p);
+    vec3_t er = p->task_dim == 6 ? rot_error(&ref.pose.R, &ksp->tool.R) : vec3_zero();
     tm->pos_error_m = vec3_norm(ep);
     tm->rot_error_rad = vec3_norm(er);
     vec3_t lin = ref.v_m_s;
@@ -360,11 +362,11 @@ redundancy_error_t redundancy_step(const chain_model_t *m, const redundancy_para
     }
 
     sq_factor_t f;
-    sq_status_t sqs = square_jacobian_factor(&ks.J, p->task_dim, k, p->det_min, &f);
+    sq_status_t sqs = square_jacobian_factor(&ksp->J, p->task_dim, k, p->det_min, &f);
     tm->det_square = f.det;
     sing_measures_t ms;
-    if (singularity_measure(m, &ks, k, &ms) != SING_OK) {
-        measure_fallback(&ks, p->task_dim, k, &ms);
+    if (singularity_measure(m, ksp, k, &ms) != SING_OK) {
+        measure_fallback(ksp, p->task_dim, k, &ms);
     }
     tm->manipulability = ms.manipulability;
     if (sqs != SQ_OK) {
@@ -387,7 +389,7 @@ redundancy_error_t redundancy_step(const chain_model_t *m, const redundancy_para
     ctx.params = p;
     ctx.n = n;
     ctx.k = k;
-    ctx.ks = &ks;
+    ctx.ks = ksp;
     ctx.sq = &f;
     ctx.sing = &ms;
     ctx.v = v;

@@ -68,6 +68,9 @@ typedef struct {
 /** This cycle's measurements (all optional except as the scheme needs). */
 typedef struct {
     const real_t *q_meas;     /* measured joints (rad); needed by the closed loop (NULL: use the command) */
+    /* kinematics_compute(m, q_meas, KIN_REF_TOOL) of this cycle, when the caller already made it (the
+     * controller's one pass per cycle), or NULL: then redundancy_step computes it. Must be of q_meas. */
+    const kin_state_t *ks_meas;
     const real_t *tau_ext_nm; /* external torque estimate (measured − expected), or NULL */
     const proximity_t *prox;  /* link–obstacle proximities, or NULL */
     int n_prox;

@@ -91,7 +91,7 @@ static cont_t run_continuity(const chain_model_t *m, const redundancy_params_t *
         real_t qm[CHAIN_MAX_JOINTS];
         memcpy(qm, st.q_cmd, sizeof qm);
         real_t tau[CHAIN_MAX_JOINTS] = {R_ZERO};
-        redundancy_input_t in = {qm, NULL, NULL, 0};
+        redundancy_input_t in = {.q_meas = qm};
         if (tf != NULL) {
             tf(r_to_double(st.t_s), tau);
             in.tau_ext_nm = tau;
@@ -256,7 +256,7 @@ static smooth_t run_smooth(const chain_model_t *m, const redundancy_params_t *p,
         real_t qm[CHAIN_MAX_JOINTS];
         memcpy(qm, st.q_cmd, sizeof qm);
         real_t tau[CHAIN_MAX_JOINTS] = {R_ZERO};
-        redundancy_input_t in = {qm, NULL, NULL, 0};
+        redundancy_input_t in = {.q_meas = qm};
         if (tf != NULL) {
             tf(r_to_double(st.t_s), tau);
             in.tau_ext_nm = tau;

@@ -80,7 +80,7 @@ static run_t run_line(const chain_model_t *m, const redundancy_params_t *p, cons
         if (window_s <= 0 && r_to_double(st.path_time_s) >= dur) {
             tail++;
         }
-        redundancy_input_t in = {st.q_cmd, NULL, NULL, 0};
+        redundancy_input_t in = {.q_meas = st.q_cmd};
         real_t qm[CHAIN_MAX_JOINTS];
         memcpy(qm, st.q_cmd, sizeof qm);
         in.q_meas = qm;

@@ -192,7 +192,7 @@ static void cycle_pair(const chain_model_t *m, const redundancy_params_t *p, con
     redundancy_params_t pr = *p;
     pr.search_reference = true;
     redundancy_state_t sa = *st0, sb = *st0;
-    redundancy_input_t in = {qm, NULL, NULL, 0};
+    redundancy_input_t in = {.q_meas = qm};
     redundancy_setpoint_t spa, spb;
     redundancy_telemetry_t ta, tb;
     redundancy_error_t ea = redundancy_step(m, p, tr, &sa, &in, &spa, &ta);
@@ -314,7 +314,7 @@ static void walk(const redundancy_params_t *p0, const char *name, diff_t *d, dif
                 redundancy_params_t pr = p;
                 pr.search_reference = true;
                 redundancy_state_t sr = st;
-                redundancy_input_t in = {q, NULL, NULL, 0};
+                redundancy_input_t in = {.q_meas = q};
                 redundancy_setpoint_t sp;
                 redundancy_telemetry_t tm;
                 if (redundancy_step(&m, &pr, &tr, &sr, &in, &sp, &tm) != RED_OK) {
@@ -387,7 +387,7 @@ static void run_both(const chain_model_t *m, const redundancy_params_t *p, const
         real_t qa[7], qb[7];
         memcpy(qa, sa.q_cmd, sizeof qa);
         memcpy(qb, sb.q_cmd, sizeof qb);
-        redundancy_input_t ia = {qa, NULL, NULL, 0}, ib = {qb, NULL, NULL, 0};
+        redundancy_input_t ia = {.q_meas = qa}, ib = {.q_meas = qb};
         redundancy_setpoint_t spa, spb;
         redundancy_telemetry_t ta, tb;
         /* per cycle: the fast search from the reference run's own state */
@@ -413,6 +413,60 @@ static void run_both(const chain_model_t *m, const redundancy_params_t *p, const
                   "%.2g rad/s; over the run max |dtheta_pre| %.2g rad, max |dqd| %.2g rad/s, strategy changes %d vs %d\n",
                   name, steps, interior, *d_cycle, *d_theta, *d_qd, changes_a, changes_b);
     assert_int_equal(changes_a, changes_b);
+}
+
+/* The controller's one kinematics pass per cycle (app_ctl: redundancy_input_t.ks_meas): a step given
+ * the caller's kinematics of q_meas computes exactly what it computes from q_meas alone, and it really
+ * reads the given pass (a pass of another configuration changes the set-points). */
+static void test_shared_kinematics(void **state)
+{
+    (void)state;
+    chain_model_t m;
+    redundancy_params_t p;
+    params_wam7(&m, &p);
+    real_t seed[7] = {R(0.52), R(0.45), R(0.0), R(1.7), R(-1.2), R(1.2), R(0.0)};
+    frame_t fs;
+    assert_int_equal(kinematics_fk(&m, seed, &fs), KIN_OK);
+    frame_t from = {fs.R, vec3_make(R(0.52), R(0.30), R(0.67))};
+    frame_t to = {fs.R, vec3_make(R(-0.01), R(0.25), R(0.09))};
+    real_t q0[7];
+    assert_int_equal(redundancy_solve_pose(&m, 6, 3, &from, seed, 50, R(1e-6), R(1e-5), q0), RED_OK);
+    traj_t tr;
+    assert_int_equal(traj_line(&tr, &from, &to, R(0.5), R(1.0), R(1.0), R(2.0), false), TRAJ_OK);
+    static redundancy_state_t sa, sb, sc;
+    redundancy_reset(&sa, &m, q0);
+    redundancy_reset(&sb, &m, q0);
+    redundancy_reset(&sc, &m, q0);
+    double d_other = 0;
+    for (int s = 0; s < 600; s++) {
+        real_t qa[7], qb[7], qo[7];
+        memcpy(qa, sa.q_cmd, sizeof qa);
+        memcpy(qb, sb.q_cmd, sizeof qb);
+        memcpy(qo, sc.q_cmd, sizeof qo);
+        qo[1] = r_add(qo[1], R(0.01)); /* a pass of another configuration than q_meas */
+        kin_state_t kb, ko;
+        assert_int_equal(kinematics_compute(&m, qb, KIN_REF_TOOL, &kb), KIN_OK);
+        assert_int_equal(kinematics_compute(&m, qo, KIN_REF_TOOL, &ko), KIN_OK);
+        real_t qc[7];
+        memcpy(qc, sc.q_cmd, sizeof qc);
+        redundancy_input_t ia = {.q_meas = qa}, ib = {.q_meas = qb, .ks_meas = &kb}, ic = {.q_meas = qc, .ks_meas = &ko};
+        redundancy_setpoint_t spa, spb, spc;
+        redundancy_telemetry_t ta, tb, tc;
+        assert_int_equal(redundancy_step(&m, &p, &tr, &sa, &ia, &spa, &ta), RED_OK);
+        assert_int_equal(redundancy_step(&m, &p, &tr, &sb, &ib, &spb, &tb), RED_OK);
+        (void)redundancy_step(&m, &p, &tr, &sc, &ic, &spc, &tc);
+        assert_memory_equal(spa.q, spb.q, sizeof spa.q);
+        assert_memory_equal(spa.qd, spb.qd, sizeof spa.qd);
+        assert_memory_equal(&ta.theta_pre_rad, &tb.theta_pre_rad, sizeof ta.theta_pre_rad);
+        if (s == 0) {
+            for (int i = 0; i < 7; i++) {
+                d_other = fmax(d_other, fabs(r_to_double(spc.qd[i]) - r_to_double(spa.qd[i])));
+            }
+        }
+    }
+    print_message("shared kinematics: 600 cycles identical; a pass of q + 0.01 rad on joint 2 moves q̇ by %.3g rad/s\n",
+                  d_other);
+    assert_true(d_other > 1e-3);
 }
 
 static void test_runs(void **state)
@@ -451,6 +505,7 @@ int main(void)
         cmocka_unit_test(test_basis_and_det),
         cmocka_unit_test(test_walk_default),
         cmocka_unit_test(test_runs),
+        cmocka_unit_test(test_shared_kinematics),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

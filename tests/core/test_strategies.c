@@ -49,7 +49,7 @@ static srun_t run(const chain_model_t *m, const redundancy_params_t *p, const tr
     for (int k = 0; k < steps; k++) {
         real_t qm[CHAIN_MAX_JOINTS];
         memcpy(qm, st->q_cmd, sizeof qm);
-        redundancy_input_t in = {qm, NULL, NULL, 0};
+        redundancy_input_t in = {.q_meas = qm};
         if (fn != NULL) {
             fn(m, qm, r_to_double(st->t_s), &in, user);
         }
@@ -317,7 +317,7 @@ static void test_explicit_sine(void **state)
     for (int k = 0; k < steps; k++) {
         real_t qm[7];
         memcpy(qm, g_st.q_cmd, sizeof qm);
-        redundancy_input_t in = {qm, NULL, NULL, 0};
+        redundancy_input_t in = {.q_meas = qm};
         redundancy_setpoint_t sp;
         redundancy_telemetry_t tm;
         assert_int_equal(redundancy_step(&m, &p, &hold, &g_st, &in, &sp, &tm), RED_OK);

@@ -53,7 +53,7 @@ int main(void)
     for (int c = 0; c < v->cycles; c++) {
         real_t qm[CHAIN_MAX_JOINTS];
         memcpy(qm, st.q_cmd, sizeof qm);
-        redundancy_input_t in = {qm, NULL, NULL, 0};
+        redundancy_input_t in = {.q_meas = qm};
         if (c == v->cycles - 1) {
             cm_step_begin();
             e = redundancy_step(s->model, &p, &tr, &st, &in, &sp, &tm);

@@ -222,7 +222,7 @@ static void cmr_red(const cmv_set_t *s, cmr_tally_t *t)
         for (int c = 0; c < v->cycles; c++) {
             real_t qm[CHAIN_MAX_JOINTS];
             memcpy(qm, st.q_cmd, sizeof qm);
-            redundancy_input_t in = {qm, NULL, NULL, 0};
+            redundancy_input_t in = {.q_meas = qm};
             redundancy_error_t e = redundancy_step(s->model, &p, &tr, &st, &in, &sp, NULL);
             if (e != RED_OK) {
                 status = (int)e;

@@ -124,7 +124,7 @@ static void make_fixture(const chain_model_t *m, const real_t *q, const kin_stat
     }
     /* one step on a copy gives the window and the split the step uses */
     redundancy_state_t st = fx->st;
-    redundancy_input_t in = {q, NULL, NULL, 0};
+    redundancy_input_t in = {.q_meas = q};
     redundancy_setpoint_t sp;
     redundancy_telemetry_t tm;
     if (redundancy_step(m, p, &fx->traj, &st, &in, &sp, &tm) != RED_OK) {
@@ -165,7 +165,7 @@ static void step_op(int op, const chain_model_t *m, const real_t *q, const kin_s
     switch (op) {
     case OP_STEP: {
         redundancy_state_t st = fx->st;
-        redundancy_input_t in = {q, NULL, NULL, 0};
+        redundancy_input_t in = {.q_meas = q};
         redundancy_setpoint_t sp;
         redundancy_telemetry_t tm;
         (void)redundancy_step(m, &g_params, &fx->traj, &st, &in, &sp, &tm);

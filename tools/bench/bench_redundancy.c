@@ -60,7 +60,7 @@ static result_t bench(const chain_model_t *m, const redundancy_params_t *p, cons
         long solves = 0, kp = 0, bs = 0;
         double t0 = now_ns();
         for (int k = 0; k < cycles; k++) {
-            redundancy_input_t in = {st.q_cmd, NULL, NULL, 0};
+            redundancy_input_t in = {.q_meas = st.q_cmd};
             redundancy_setpoint_t sp;
             redundancy_telemetry_t tm;
             (void)redundancy_step(m, p, tr, &st, &in, &sp, &tm);

@@ -528,7 +528,7 @@ static void emit_red(const chain_model_t *m, const double *q0, const double *dp,
     for (int c = 0; c < cycles; c++) {
         real_t qm[CHAIN_MAX_JOINTS];
         memcpy(qm, st.q_cmd, sizeof qm);
-        redundancy_input_t in = {qm, NULL, NULL, 0};
+        redundancy_input_t in = {.q_meas = qm};
         redundancy_error_t e = redundancy_step(m, &p, &tr, &st, &in, &sp, NULL);
         if (e != RED_OK) {
             status = (int)e;

@@ -235,7 +235,7 @@ void reach_run(const reach_setup_t *s, const reach_target_t *t, bool use_pelvis,
     for (int c = 0; c < max_cycles; c++) {
         real_t qm[7];
         memcpy(qm, sp.q, sizeof qm);
-        redundancy_input_t in = {qm, NULL, NULL, 0};
+        redundancy_input_t in = {.q_meas = qm};
         redundancy_telemetry_t tm;
         redundancy_error_t e = redundancy_step(&s->arm, &s->red, &traj, &st, &in, &sp, &tm);
         res->cycles = c + 1;
