@@ -352,7 +352,7 @@ static void step_world(sim_node_t *sn)
             }
             if (d > sn->gt_path_max_m) {
                 sn->gt_path_max_m = d;
-                sn->gt_path_max_t_s = (double)sn->t_us * 1e-6;
+                sn->gt_path_max_t_s = sim_world_time(sn->w); /* the physics clock: t_us counts start-up's wall time too */
             }
             sn->gt_path_sq_sum += d * d;
         }
