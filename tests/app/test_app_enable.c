@@ -8,58 +8,34 @@
 #include <string.h>
 
 #include "app_ctl.h"
-#include "scenario_config.h"
+#include "app_fixture.h"
 #include "test_support.h"
 
 #ifndef TEST_RAMP_S
 #define TEST_RAMP_S(a) ((a)->p.torque_ramp_s)
 #endif
 
-typedef struct {
-    chain_model_t m;
-    app_params_t p;
-    app_ctl_t a;
-    real_t q[CHAIN_MAX_JOINTS];
-    app_cycle_out_t out;
-} fx_t;
-
-static fx_t fx;
+static app_fixture_t fx;
+static app_cycle_out_t fx_out;
 
 static void setup(void)
 {
-    scenario_t s;
-    char err[512];
-    memset(&fx, 0, sizeof fx);
-    if (scenario_config_load("config/scenarios/lau_wai_line.ini", &s, err, sizeof err) != 0 ||
-        scenario_load_robot(&s, &fx.m, err, sizeof err) != 0) {
-        fail_msg("%s", err);
-    }
-    double q0[CHAIN_MAX_JOINTS];
-    if (scenario_start_configuration(&s, &fx.m, 3, q0, err, sizeof err) != 0) {
-        fail_msg("%s", err);
-    }
-    app_params_default(&fx.p, &fx.m);
-    for (int i = 0; i < fx.m.n_joints; i++) {
-        fx.q[i] = r_from_double(q0[i]);
-    }
-    if (app_ctl_init(&fx.a, &fx.m, &fx.p, fx.q, err, sizeof err) != 0) {
-        fail_msg("%s", err);
-    }
-    assert_int_equal(app_ctl_event(&fx.a, SUP_EV_STARTUP_OK, APP_FAULT_NONE, "test start-up"), 0);
+    app_fixture_load(&fx, "config/scenarios/lau_wai_line.ini");
+    app_fixture_start(&fx);
 }
 
 /* One cycle with the bus reporting st; the arm does not move. */
 static void cycle(app_torque_t st, const char *text)
 {
     app_ctl_set_pucks_torque(&fx.a, st, text);
-    app_ctl_cycle(&fx.a, fx.q, true, &fx.out);
+    app_ctl_cycle(&fx.a, fx.q, true, &fx_out);
 }
 
 static double max_abs_tau(void)
 {
     double m = 0;
     for (int i = 0; i < fx.m.n_joints; i++) {
-        m = fmax(m, fabs(r_to_double(fx.out.tau_nm[i])));
+        m = fmax(m, fabs(r_to_double(fx_out.tau_nm[i])));
     }
     return m;
 }
@@ -86,7 +62,7 @@ static void test_enable_after_idle_waits_for_every_puck(void **state)
     assert_int_equal(app_ctl_command(&fx.a, APP_CMD_IDLE, "test"), 0);
     cycle(APP_TORQUE_CONFIRMED, "stale");
     assert_int_equal(fx.a.sup.state, SUP_IDLE);
-    assert_true(fx.out.pucks_idle);
+    assert_true(fx_out.pucks_idle);
     assert_true(max_abs_tau() == 0.0);
     cycle(APP_TORQUE_OFF, "0/4 pucks confirmed MODE = torque");
     /* enable: accepted, but no HOLD and no torque while the pucks have not confirmed */
@@ -94,8 +70,8 @@ static void test_enable_after_idle_waits_for_every_puck(void **state)
     for (int k = 0; k < 10; k++) {
         cycle(k < 3 ? APP_TORQUE_OFF : APP_TORQUE_PENDING, "3/4 pucks confirmed MODE = torque");
         assert_int_equal(fx.a.sup.state, SUP_IDLE);
-        assert_false(fx.out.torque_enabled);
-        assert_false(fx.out.pucks_idle); /* the pucks are asked for MODE = torque */
+        assert_false(fx_out.torque_enabled);
+        assert_false(fx_out.pucks_idle); /* the pucks are asked for MODE = torque */
         assert_true(max_abs_tau() == 0.0);
     }
     /* every puck confirmed: HOLD, and the torques ease in linearly from zero */
@@ -115,12 +91,12 @@ static void test_enable_after_idle_waits_for_every_puck(void **state)
      * the first cycle sends at most tau_max/10 and the full torque comes only at the ramp's end */
     static double hist[64][CHAIN_MAX_JOINTS];
     for (int i = 0; i < fx.m.n_joints; i++) {
-        hist[1][i] = r_to_double(fx.out.tau_nm[i]);
+        hist[1][i] = r_to_double(fx_out.tau_nm[i]);
     }
     for (int k = 2; k < 60; k++) {
         cycle(APP_TORQUE_CONFIRMED, "4/4 pucks confirmed MODE = torque");
         for (int i = 0; i < fx.m.n_joints; i++) {
-            hist[k][i] = r_to_double(fx.out.tau_nm[i]);
+            hist[k][i] = r_to_double(fx_out.tau_nm[i]);
         }
     }
     int limited = 0;
@@ -169,7 +145,7 @@ static void test_estop_reset_enable_times_out(void **state)
     if (strstr(fx.a.faults[0].text, "enable failed: puck 2 did not confirm MODE = torque") == NULL) {
         fail_msg("fault text: %s", fx.a.faults[0].text);
     }
-    assert_true(fx.out.pucks_idle);
+    assert_true(fx_out.pucks_idle);
     assert_true(max_abs_tau() == 0.0);
     /* a late confirmation changes nothing: the fault holds until reset */
     cycle(APP_TORQUE_CONFIRMED, "4/4 pucks confirmed MODE = torque");

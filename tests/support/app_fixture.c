@@ -21,13 +21,18 @@ void app_fixture_load(app_fixture_t *f, const char *scenario)
     }
 }
 
-void app_fixture_enable(app_fixture_t *f)
+void app_fixture_start(app_fixture_t *f)
 {
     char err[512];
     if (app_ctl_init(&f->a, &f->m, &f->p, f->q, err, sizeof err) != 0) {
         fail_msg("%s", err);
     }
     assert_int_equal(app_ctl_event(&f->a, SUP_EV_STARTUP_OK, APP_FAULT_NONE, "test start-up"), 0);
+}
+
+void app_fixture_enable(app_fixture_t *f)
+{
+    app_fixture_start(f);
     assert_int_equal(app_ctl_command(&f->a, APP_CMD_ENABLE, "test"), 0);
     app_ctl_set_pucks_torque(&f->a, APP_TORQUE_CONFIRMED, "test: pucks in torque mode");
 }

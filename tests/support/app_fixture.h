@@ -19,7 +19,10 @@ typedef struct {
 /** Loads scenario's robot and start configuration into f, the default parameters into f->p. */
 void app_fixture_load(app_fixture_t *f, const char *scenario);
 
-/** app_ctl_init with f->p at f->q, start-up done, enable asked, torque mode confirmed (no cycle run). */
+/** app_ctl_init with f->p at f->q and start-up done (no enable, no cycle run). */
+void app_fixture_start(app_fixture_t *f);
+
+/** app_fixture_start, then enable asked and torque mode confirmed (no cycle run). */
 void app_fixture_enable(app_fixture_t *f);
 
 #endif
