@@ -55,8 +55,7 @@ static int body_handler(void *user, const char *section, const char *key, const 
     }
     cfg_error(L->err, section, key, "unknown %s", strcmp(section, "pelvis_servo") == 0 ||
                                                         strcmp(section, "pelvis_motion") == 0 ||
-                                                        strcmp(section, "reach") == 0 ||
-                                                        strcmp(section, "self_collision") == 0
+                                                        strcmp(section, "reach") == 0
                                                     ? "key"
                                                     : "section");
     return 0;
@@ -88,9 +87,6 @@ int app_body_params_load(const char *path, app_body_params_t *p, char *err, size
         {"reach", "timeout_s", &p->timeout_s, 1, 0.1, 600},
         {"reach", "stall_s", &p->stall_s, 1, 0.01, 600},
         {"reach", "settle_s", &p->settle_s, 1, 0, 60},
-        {"self_collision", "torso_center_m", p->torso_center_m, 3, -5, 5},
-        {"self_collision", "torso_half_m", p->torso_half_m, 3, 0, 5},
-        {"self_collision", "link_radius_m", p->link_radius_m, CHAIN_MAX_JOINTS, 0, 1},
     };
     cfg_error_t e;
     cfg_error_init(&e, path, err, errlen);
@@ -236,64 +232,21 @@ static bool arm_at_rest(const app_ctl_t *a)
     return true;
 }
 
-/* Distance from point c to the axis-aligned box (centre o, half sizes h); the closest box point in *q. */
-static double box_distance(const double c[3], const double o[3], const double h[3], double q[3])
-{
-    double d2 = 0, inside = 1e9;
-    bool in = true;
-    for (int i = 0; i < 3; i++) {
-        double lo = o[i] - h[i], hi = o[i] + h[i];
-        q[i] = c[i] < lo ? lo : (c[i] > hi ? hi : c[i]);
-        d2 += (c[i] - q[i]) * (c[i] - q[i]);
-        in = in && c[i] > lo && c[i] < hi;
-        inside = fmin(inside, fmin(c[i] - lo, hi - c[i]));
-    }
-    return in ? -inside : sqrt(d2);
-}
-
 /*
- * The arm's links against its own torso: for each link with a radius, the point of its segment
- * (origin of DH frame i-1 to origin of frame i, the part joint i moves) closest to the torso box,
- * sampled at 9 points. Passed to the arm controller for FCC/OA; their minimum is recorded.
+ * The arm's links against its own torso: the collision model's link shapes (capsules, the hand sphere)
+ * against its base-fixed torso box, by libccd (app_obstacles_proximities). Passed to the arm
+ * controller for FCC/OA; their minimum is recorded.
  */
 static void torso_proximities(app_body_t *b, app_ctl_t *a, const kin_state_t *ks)
 {
-    if (ks == NULL) {
+    if (ks == NULL || b->self == NULL) {
         app_ctl_set_proximities(a, NULL, 0);
         return;
     }
     proximity_t pr[STRATEGY_MAX_PROXIMITIES];
-    int n = 0;
-    for (int i = 1; i <= a->n && n < STRATEGY_MAX_PROXIMITIES; i++) {
-        double rad = b->p.link_radius_m[i - 1];
-        if (!(rad > 0)) {
-            continue;
-        }
-        double best = 1e9, bp[3] = {0, 0, 0}, bq[3] = {0, 0, 0};
-        for (int k = 0; k <= 8; k++) {
-            double t = k / 8.0, c[3], q[3];
-            for (int j = 0; j < 3; j++) {
-                c[j] = (1 - t) * r_to_double(ks->frame[i - 1].p.x[j]) + t * r_to_double(ks->frame[i].p.x[j]);
-            }
-            double d = box_distance(c, b->p.torso_center_m, b->p.torso_half_m, q);
-            if (d < best) {
-                best = d;
-                memcpy(bp, c, sizeof bp);
-                memcpy(bq, q, sizeof bq);
-            }
-        }
-        double nv[3] = {bp[0] - bq[0], bp[1] - bq[1], bp[2] - bq[2]};
-        double nn = sqrt(nv[0] * nv[0] + nv[1] * nv[1] + nv[2] * nv[2]);
-        if (!(nn > 1e-9)) {
-            nv[0] = 0, nv[1] = -1, nv[2] = 0; /* inside the box: push outwards, away from the body's centre */
-            nn = 1;
-        }
-        proximity_t *p = &pr[n++];
-        p->link = i;
-        p->point_m = vec3_make(r_from_double(bp[0]), r_from_double(bp[1]), r_from_double(bp[2]));
-        p->normal = vec3_make(r_from_double(nv[0] / nn), r_from_double(nv[1] / nn), r_from_double(nv[2] / nn));
-        p->distance_m = r_from_double(best - rad);
-        b->min_torso_distance_m = fmin(b->min_torso_distance_m, best - rad);
+    int n = app_obstacles_proximities(b->self, ks, pr, STRATEGY_MAX_PROXIMITIES);
+    if (n > 0) {
+        b->min_torso_distance_m = fmin(b->min_torso_distance_m, r_to_double(pr[0].distance_m)); /* nearest first */
     }
     app_ctl_set_proximities(a, pr, n);
 }
@@ -337,6 +290,8 @@ int app_body_init(app_body_t *b, const app_body_params_t *p, const wb_body_t *bo
     }
     return 0;
 }
+
+void app_body_set_self_collision(app_body_t *b, app_obstacles_t *o) { b->self = o; }
 
 void app_body_home_mount(const app_body_t *b, real_t out[WB_N_VARS])
 {
@@ -830,6 +785,12 @@ void app_body_write_json(const app_body_t *b, FILE *f)
             b->n_reaches, b->recoveries);
     for (int k = 0; k < b->n_reaches; k++) {
         const app_reach_result_t *r = &b->res[k];
+        char torso[32]; /* null: no link came within the collision model's influence radius of the torso */
+        if (r->min_torso_distance_m > 1e8) {
+            snprintf(torso, sizeof torso, "null");
+        } else {
+            snprintf(torso, sizeof torso, "%.4f", r->min_torso_distance_m);
+        }
         fprintf(f,
                 "    {\"reach\": %d, \"box\": %d, \"run\": %s, \"outcome\": \"%s\", \"reason\": \"", k + 1,
                 b->reach[k].box, r->run ? "true" : "false", r->run ? app_reach_outcome_name(r->outcome) : "failed");
@@ -843,7 +804,7 @@ void app_body_write_json(const app_body_t *b, FILE *f)
         fprintf(f,
                 "\", \"pelvis_moved\": %s, \"opt_status\": \"%s\", \"opt_iterations\": %d, \"opt_time_us\": %.3f, "
                 "\"u_set\": [%.5f, %.5f, %.5f, %.5f], \"pelvis_cost_m2\": %.6g, \"shoulder_shift_m\": %.5f, "
-                "\"r_target_m\": %.5f, \"r_final_m\": %.5f, \"pelvis_track_max_m\": %.5f, \"min_torso_distance_m\": %.4f, "
+                "\"r_target_m\": %.5f, \"r_final_m\": %.5f, \"pelvis_track_max_m\": %.5f, \"min_torso_distance_m\": %s, "
                 "\"min_manipulability\": %.6g, \"min_upper_arm_m3\": %.6g, \"singular_cycles\": %d, "
                 "\"inescapable_cycles\": %d, \"cycles\": %d, \"pos_err_m\": %.6f, \"rot_err_rad\": %.6f, "
                 "\"t_start_s\": %.3f, \"duration_s\": %.3f, \"fault_recovered\": %s, \"react_moves\": %d, "
@@ -851,7 +812,7 @@ void app_body_write_json(const app_body_t *b, FILE *f)
                 r->pelvis_moved ? "true" : "false", pelvis_opt_strerror(r->opt_status), r->opt_iterations,
                 r->opt_time_us, r->u_set[0], r->u_set[1], r->u_set[2], r->u_set[3], r->pelvis_cost_m2,
                 r->shoulder_shift_m, r->r_target_m, r->r_final_m, r->pelvis_track_max_m,
-                r->min_torso_distance_m > 1e8 ? 0.0 : r->min_torso_distance_m,
+                torso,
                 r->min_manipulability > 1e8 ? 0.0 : r->min_manipulability,
                 r->min_upper_arm_m3 > 1e8 ? 0.0 : r->min_upper_arm_m3, r->singular_cycles, r->inescapable_cycles,
                 r->cycles, r->pos_err_m, r->rot_err_rad, r->t_start_s, r->duration_s,

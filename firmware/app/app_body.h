@@ -54,6 +54,7 @@
 #include <stdio.h>
 
 #include "app_ctl.h"
+#include "app_obstacles.h"
 #include "pelvis_opt.h"
 #include "scenario_config.h"
 #include "whole_body.h"
@@ -86,11 +87,8 @@ typedef struct {
     double timeout_s;              /* a reach's arm phase ends (failed) after this (s) */
     double stall_s;                /* ... or once its line has stood at a joint's limit margin this long (s) */
     double settle_s;               /* hold after the arm's line before the outcome is taken (s) */
-    /* [self_collision]: the torso as a box in the arm's base frame, the arm's links as capsules of these
-     * radii around the segments between successive DH frame origins; their distances go to FCC/OA */
-    double torso_center_m[3];
-    double torso_half_m[3];
-    double link_radius_m[CHAIN_MAX_JOINTS];
+    /* the torso as the arm's obstacle is not here: it is the robot's collision model's base-fixed box
+     * (config/robots/hubo_arm_collision.ini), app_body_set_self_collision */
 } app_body_params_t;
 
 /** Loads path; every key is required. Returns 0, or -1 with "file:line: [section] key: message". */
@@ -201,7 +199,8 @@ typedef struct {
     bool mv_active;
     double effort[WB_N_VARS];
     double track_max_m;
-    double min_torso_distance_m;  /* closest any link came to the torso (m) */
+    double min_torso_distance_m;  /* closest any link came to the torso (m; 1e9: none within the influence radius) */
+    app_obstacles_t *self;        /* the arm's collision model with the torso (app_body_set_self_collision), or NULL */
     frame_t target_arm;
 
     /* fault recovery (reset, enable, home) and reaches that could not run */
@@ -227,6 +226,17 @@ typedef struct {
 int app_body_init(app_body_t *b, const app_body_params_t *p, const wb_body_t *body, const pelvis_constraint_t *c,
                   double epsilon_m3, const scenario_t *scn, const real_t *q_ready, double start_after_s, char *err,
                   size_t errlen);
+
+/**
+ * The arm's own body as its obstacle: o holds the robot's collision model (app_obstacles_init with
+ * config/robots/hubo_arm_collision.ini), whose base-fixed (link-0) box is the torso. The arm's base
+ * frame is the shoulder on that torso, so the torso rides with the pelvis and stays where it is in
+ * that frame: no per-cycle transform. From then on every app_body_cycle computes the link–torso
+ * proximities of the measured arm with libccd (app_obstacles_proximities, hal/proximity_ccd.h),
+ * records their minimum per reach and passes them to a with app_ctl_set_proximities, the set FCC/OA
+ * sees in the next cycle. o stays the caller's; NULL: no torso proximities.
+ */
+void app_body_set_self_collision(app_body_t *b, app_obstacles_t *o);
 
 /** The pelvis drives' positions at the nominal stance (mount joints: m, m, absolute height m, rad): the zeroing home. */
 void app_body_home_mount(const app_body_t *b, real_t out[WB_N_VARS]);

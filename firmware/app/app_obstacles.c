@@ -14,6 +14,9 @@ int app_obstacles_init(app_obstacles_t *o, const char *path, const chain_model_t
         return -1;
     }
     prox_params_default(&o->coll, &o->params);
+    for (int k = 0; k < o->coll.n_shapes; k++) {
+        o->n_fixed += o->coll.shape[k].link == 0;
+    }
     o->min_distance_m = 1e9;
     o->active_scene_id = -1;
     return 0;
@@ -98,7 +101,7 @@ int app_obstacles_proximities(void *ctx, const kin_state_t *ks, proximity_t *out
     }
     o->min_distance_m = 1e9;
     o->min_link = 0;
-    if (o->n_active == 0) {
+    if (o->n_active == 0 && o->n_fixed == 0) {
         memset(&o->stats, 0, sizeof o->stats);
         return 0;
     }

@@ -30,6 +30,7 @@ typedef struct {
 typedef struct {
     coll_model_t coll;
     prox_params_t params;
+    int n_fixed;          /* the model's base-fixed (link-0) shapes, obstacles in every cycle: the HUBO torso */
     coll_shape_t active[APP_MAX_OBSTACLES];
     int n_active;
     int32_t active_scene_id;
@@ -61,8 +62,9 @@ int app_obstacles_stage(app_obstacles_t *o, int32_t scene_id, int n, const app_o
 
 /**
  * The proximity source for app_ctl (app_proximity_fn): applies a staged set, then the proximities
- * of every link shape against the active obstacles at the configuration of ks, nearest first, at
- * most cap of them. ctx is the app_obstacles_t. Returns their count.
+ * of every link shape against the active obstacles and the model's base-fixed (link-0) shapes at the
+ * configuration of ks, nearest first, at most cap of them (only pairs within the model's influence
+ * radius). ctx is the app_obstacles_t. Returns their count.
  */
 int app_obstacles_proximities(void *ctx, const kin_state_t *ks, proximity_t *out, int cap);
 

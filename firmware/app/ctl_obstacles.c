@@ -11,16 +11,22 @@ int ctl_obstacles_setup(ctl_t *c, char *err, size_t errlen)
     const ctl_setup_t *S = c->S;
     bool known = S->have_scn && S->scn.obstacles_known;
     c->obstacles_ready = false;
-    if (S->has_body) {
-        if (known) {
-            snprintf(err, errlen, "%s: obstacles_known is not for the humanoid (its torso is app_body's)",
-                     S->scn.name);
-            return -1;
-        }
-        return 0;
-    }
     char cpath[256];
     snprintf(cpath, sizeof cpath, "config/robots/%s_collision.ini", S->model.name);
+    if (S->has_body) {
+        /* the humanoid: its collision model's base-fixed box is the torso, the arm's only obstacle; app_body
+         * computes the link–torso proximities every cycle and hands them to FCC/OA (app_body_set_self_collision).
+         * A scene's obstacles would stand in the world while the arm's base rides on the pelvis: not known */
+        if (known) {
+            snprintf(err, errlen, "%s: obstacles_known is not for the humanoid (only its torso is known)", S->scn.name);
+            return -1;
+        }
+        if (app_obstacles_init(&c->obstacles, cpath, &S->model, err, errlen) != 0) {
+            return -1;
+        }
+        app_body_set_self_collision(&c->body, &c->obstacles);
+        return 0;
+    }
     FILE *f = fopen(cpath, "r");
     if (f == NULL) {
         if (known) {
@@ -64,7 +70,7 @@ int ctl_obstacles_stage_scene(app_obstacles_t *o, bool ready, const lcm_link_sce
 {
     if (!ready) {
         snprintf(why, len, "scene %d refused: no collision model for this robot (config/robots/<name>_collision.ini), "
-                 "or the humanoid (its torso is app_body's)", (int)sc->scene_id);
+                 "or the humanoid (only its torso is known)", (int)sc->scene_id);
         return -1;
     }
     int n = sc->n_obstacles;

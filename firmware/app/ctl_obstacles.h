@@ -16,8 +16,9 @@
 
 /**
  * Loads c's collision model and, when the scenario knows its obstacles, stages the scene's static
- * objects and makes them c->app's proximity source. The humanoid (its torso is app_body's) gets
- * none. 0, or -1 with the file and reason in err (a scenario that knows its obstacles needs both
+ * objects and makes them c->app's proximity source. The humanoid: its collision model (needed),
+ * whose base-fixed box is the torso, goes to app_body (app_body_set_self_collision), which feeds
+ * the link–torso proximities to FCC/OA; no scene obstacles. 0, or -1 with the file and reason in err (a scenario that knows its obstacles needs both
  * files).
  */
 int ctl_obstacles_setup(ctl_t *c, char *err, size_t errlen);

@@ -3,7 +3,8 @@
  * zeroing home, and one debris reach whose target lies outside the shell at the nominal pelvis:
  * refused for the arm alone, reached after the pelvis optimisation moved the shoulder. Issue 19: a
  * fault recovered inside the sequence (the next reach runs), ARM_PELVIS_CMD's validation, limit and
- * status, and the pelvis re-solved during a reach that nears the inescapable stretch. */
+ * status, and the pelvis re-solved during a reach that nears the inescapable stretch. Issue 17: the
+ * torso's proximities to FCC/OA from the collision model by libccd. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -56,10 +57,13 @@ static void run(bool optimise, app_reach_result_t *res, double *h0)
     }
     static app_ctl_t a;
     static app_body_t b;
+    static app_obstacles_t self;
     if (app_ctl_init(&a, &m, &p, q, err, sizeof err) != 0 ||
-        app_body_init(&b, &bp, &body, &cons, info.epsilon_m3, &s, q, 0.1, err, sizeof err) != 0) {
+        app_body_init(&b, &bp, &body, &cons, info.epsilon_m3, &s, q, 0.1, err, sizeof err) != 0 ||
+        app_obstacles_init(&self, "config/robots/hubo_arm_collision.ini", &m, err, sizeof err) != 0) {
         fail_msg("%s", err);
     }
+    app_body_set_self_collision(&b, &self);
     real_t mount[WB_N_VARS];
     app_body_home_mount(&b, mount);
     *h0 = r_to_double(mount[WB_Z]);
@@ -194,10 +198,13 @@ static void rig_setup_parsed(rig_t *r)
     for (int i = 0; i < 7; i++) {
         r->q[i] = r_from_double(r->s.q_start_rad[i]);
     }
+    static app_obstacles_t self;
     if (app_ctl_init(&r->a, &r->m, &p, r->q, err, sizeof err) != 0 ||
-        app_body_init(&r->b, &bp, &body, &cons, info.epsilon_m3, &r->s, r->q, 0.1, err, sizeof err) != 0) {
+        app_body_init(&r->b, &bp, &body, &cons, info.epsilon_m3, &r->s, r->q, 0.1, err, sizeof err) != 0 ||
+        app_obstacles_init(&self, "config/robots/hubo_arm_collision.ini", &r->m, err, sizeof err) != 0) {
         fail_msg("%s", err);
     }
+    app_body_set_self_collision(&r->b, &self);
     app_body_home_mount(&r->b, r->mount);
     r->h0 = r_to_double(r->mount[WB_Z]);
     assert_int_equal(app_ctl_event(&r->a, SUP_EV_STARTUP_OK, APP_FAULT_NONE, "test"), 0);
@@ -358,10 +365,109 @@ static void test_pelvis_moves_during_the_reach(void **state)
     assert_true(res[1].r_final_m < 0.6875);
 }
 
+/* Distance from point c to the torso box of config/robots/hubo_arm_collision.ini [shape7] (centre
+ * (0, 0.242, -0.206) m, half sizes (0.125, 0.15, 0.225) m, axis-aligned in the arm's base frame), in
+ * closed form: the reference the libccd path is checked against. */
+static double torso_point_distance(const double c[3])
+{
+    const double o[3] = {0, 0.242, -0.206}, h[3] = {0.125, 0.15, 0.225};
+    double d2 = 0;
+    for (int i = 0; i < 3; i++) {
+        double x = fabs(c[i] - o[i]) - h[i];
+        d2 += x > 0 ? x * x : 0;
+    }
+    return sqrt(d2);
+}
+
+/* The least distance of the segment a-b (a capsule's axis) to the torso, by 4001 samples, less radius. */
+static double torso_capsule_distance(const double a[3], const double b[3], double radius)
+{
+    double best = 1e9;
+    for (int k = 0; k <= 4000; k++) {
+        double t = k / 4000.0, c[3];
+        for (int i = 0; i < 3; i++) {
+            c[i] = a[i] + t * (b[i] - a[i]);
+        }
+        best = fmin(best, torso_point_distance(c));
+    }
+    return best - radius;
+}
+
+/* A point of link frame f (DH) in the base frame. */
+static void frame_point(const frame_t *f, double x, double y, double z, double out[3])
+{
+    for (int i = 0; i < 3; i++) {
+        out[i] = r_to_double(f->p.x[i]) + r_to_double(f->R.m[i][0]) * x + r_to_double(f->R.m[i][1]) * y +
+                 r_to_double(f->R.m[i][2]) * z;
+    }
+}
+
+/* Issue 17: the torso on the libccd path. The proximities the layer hands to FCC/OA are the collision
+ * model's link shapes against its base-fixed torso box (app_obstacles, libccd), at the measured arm: at a
+ * pose with the hand 22 mm in front of the torso's corner and the upper arm 42 mm beside it, each is the
+ * closed-form capsule/sphere-box distance. (The hand to the tool point is in the model: the box code
+ * this replaced saw link 7 only as a sphere at the wrist centre, 87 mm away here.) */
+static void test_torso_proximities_by_libccd(void **state)
+{
+    (void)state;
+    static rig_t r;
+    rig_setup(&r, "", "fixed");
+    const double q[7] = {0.162, -1.392, 1.138, -2.577, -1.21, -0.945, 0.534};
+    for (int i = 0; i < 7; i++) {
+        r.q[i] = r_from_double(q[i]);
+    }
+    app_cycle_out_t out;
+    app_ctl_cycle(&r.a, r.q, true, &out);
+    real_t eff[WB_N_VARS];
+    app_body_cycle(&r.b, &r.a, r.mount, 0.005, eff);
+    kin_state_t ks;
+    assert_int_equal(kinematics_compute(&r.m, r.q, KIN_REF_TOOL, &ks), KIN_OK);
+    /* the references, from the model's shapes in their DH frames (hubo_arm_collision.ini) */
+    double a[3], b[3], c[3], tool[3];
+    frame_point(&ks.frame[3], -0.035, -0.35, 0, a);
+    frame_point(&ks.frame[3], -0.035, 0, 0, b);
+    frame_point(&ks.frame[3], 0, 0, 0, c);
+    double upper = fmin(torso_capsule_distance(a, b, 0.05), torso_capsule_distance(b, c, 0.05));
+    frame_point(&ks.frame[7], 0, 0, 0, a);
+    frame_point(&ks.frame[7], 0, 0, -0.16, tool);
+    double hand = fmin(torso_capsule_distance(a, tool, 0.045), torso_point_distance(tool) - 0.05);
+    frame_point(&ks.frame[5], 0, -0.34, 0, a);
+    frame_point(&ks.frame[5], 0, 0, 0, b);
+    double forearm = torso_capsule_distance(a, b, 0.04);
+    double got[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+    print_message("torso proximities (libccd):");
+    for (int k = 0; k < r.a.n_prox; k++) {
+        const proximity_t *p = &r.a.prox[k];
+        assert_true(p->link >= 1 && p->link <= 7);
+        got[p->link] = r_to_double(p->distance_m);
+        print_message(" link %d %.4f m", p->link, got[p->link]);
+        /* the normal points from the torso to the link: the link's witness point lies outside the box */
+        double w[3] = {r_to_double(p->point_m.x[0]), r_to_double(p->point_m.x[1]), r_to_double(p->point_m.x[2])};
+        double nrm = 0;
+        for (int i = 0; i < 3; i++) {
+            nrm += r_to_double(p->normal.x[i]) * r_to_double(p->normal.x[i]);
+        }
+        assert_near(nrm, 1.0, 1e-9);
+        assert_near(torso_point_distance(w), got[p->link], 1e-5);
+        if (k > 0) {
+            assert_true(r_to_double(r.a.prox[k - 1].distance_m) <= got[p->link]); /* nearest first */
+        }
+    }
+    print_message("; reference: hand %.4f, upper arm %.4f, forearm %.4f m\n", hand, upper, forearm);
+    assert_near(hand, 0.0224, 5e-4); /* the pose's own figures, computed apart (tools: numpy FK) */
+    assert_near(upper, 0.042, 1e-3);
+    assert_near(got[7], hand, 1e-5);
+    assert_near(got[3], upper, 1e-5);
+    assert_near(got[5], forearm, 1e-5);
+    assert_near(r_to_double(r.a.prox[0].distance_m), hand, 1e-5);
+    assert_int_equal(r.a.prox[0].link, 7);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_params_errors),
+        cmocka_unit_test(test_torso_proximities_by_libccd),
         cmocka_unit_test(test_reach_needs_the_pelvis),
         cmocka_unit_test(test_fault_recovered_next_reach_runs),
         cmocka_unit_test(test_pelvis_command),
