@@ -57,6 +57,29 @@ def _set(text, section, key, value):
     return "".join(out)
 
 
+def _run_like(secs, name, die):
+    """hubo_reach --singular-targets' view of the run: FCC/OA's proximity margin + band (the clearance every
+    link keeps from the torso), the final line's speed and the path scaling's velocity fraction, from the
+    scenario's [controller_set] over its controller file, and its whole-body controller's [reach]."""
+    sc = secs.get("scenario", {})
+    try:
+        ctl = _sections(open(sc["controller"], encoding="utf-8").read())
+        body = _sections(open(secs["body"]["controller"], encoding="utf-8").read())
+    except (KeyError, OSError) as e:
+        die("%s: targets = singular needs [scenario] controller and [body] controller: %s" % (name, e), 2)
+    cs = secs.get("controller_set", {})
+
+    def val(sec, key):
+        v = cs.get("%s.%s" % (sec, key), ctl.get(sec, {}).get(key))
+        if v is None:
+            die("%s: %s.%s: neither in [controller_set] nor in %s" % (name, sec, key, sc["controller"]), 2)
+        return float(v)
+
+    clearance = val("fcc_oa", "proximity_margin_m") + val("fcc_oa", "proximity_band_m")
+    return ["--clearance", repr(clearance), "--approach-speed", body["reach"]["approach_speed_m_s"],
+            "--velocity-frac", repr(val("limits", "velocity_frac"))]
+
+
 def is_experiment(text):
     return "experiment" in _sections(text)
 
@@ -86,6 +109,7 @@ def expand(text, name, work, build, sim_bin, die):
         die("%s: [scenario] scene: no such file %s" % (name, scene_path), 2)
     scene_text = open(scene_path, encoding="utf-8").read()
     base = _strip_section(text, "experiment")
+    run_like = _run_like(secs, name, die) if kind == "singular" else []
     runs = []
     for p in range(piles):
         pdir = os.path.join(work, "%s-pile%02d" % (name, p + 1))
@@ -104,9 +128,12 @@ def expand(text, name, work, build, sim_bin, die):
         if kind == "singular":
             # the singularity version (issue 19): targets the arm alone reaches from the nominal pelvis
             # whose reach ends near the inescapable stretch (tools/hubo_reach --singular-targets checks
-            # each before the run: joint limits, measure, clearance, a kinematic arm-alone reach)
+            # each before the run: joint limits, measure, a kinematic arm-alone reach at the run's
+            # approach speed and velocity fraction, every link clear of the torso by FCC/OA's margin +
+            # band all along, computed as the controller does). Fixed before any result: the criteria
+            # come from the scenario's files only.
             r = subprocess.run([os.path.join(build, "bin", "hubo_reach"), "--singular-targets", str(per), "--seed",
-                                str(seed), "--pile", str(p)], capture_output=True, text=True)
+                                str(seed), "--pile", str(p)] + run_like, capture_output=True, text=True)
             if r.returncode != 0:
                 die("%s pile %d: hubo_reach --singular-targets failed: %s" % (name, p + 1, r.stderr.strip()[-300:]))
             reach_text = r.stdout

@@ -270,6 +270,15 @@ def hubo():
           "baseline singular %.2f, failed at the singularity %d, unreachable %.2f, cycles near it %s vs %s" %
           (s["baseline_singular_rate"], s["baseline_failed_at_singularity"], s["baseline_unreachable_rate"],
            s["near_cycles"]["baseline"], s["near_cycles"]["pelvis"]))
+    # the targets were pre-checked reachable by the arm alone, clear of its torso (hubo_reach --singular-targets
+    # with the controller's collision model): no arm-alone failure without the singularity, no link in the torso
+    torso = [x.get("min_torso_distance_m") for k in ("pelvis", "baseline") for x in s["reaches"][k]]
+    near = [d for d in torso if d is not None]
+    check("hubo_debris_singular: every target reachable by the arm alone (baseline_unreachable_rate 0), "
+          "no link inside the torso (libccd, the controller's)",
+          s["baseline_unreachable_rate"] == 0 and all(d > 0 for d in near),
+          "unreachable %.2f; least link-torso distance %s m over %d reaches (%d never within the influence radius)" %
+          (s["baseline_unreachable_rate"], "%.4f" % min(near) if near else "-", len(torso), len(torso) - len(near)))
 
 
 def rt():

@@ -32,3 +32,24 @@ PY
 # every column but the measured optimisation time (16) must repeat exactly
 cmp -s <(cut -d, -f1-15,17- "$tmp/a/reaches.csv") <(cut -d, -f1-15,17- "$tmp/b/reaches.csv")
 check $? "hubo_reach: outcomes deterministic for a seed"
+
+# issue 19: the singularity experiment's 100 targets (10 piles x 10, seed 1), drawn with the HIL scenario's
+# criteria, keep every link of the arm clear of its torso at the drawn configuration by FCC/OA's margin +
+# band: checked by an independent FK and point-box distance (check_singular_targets.py), not by libccd
+sargs=$(/usr/bin/python3 - <<'PY'
+import sys
+sys.path.insert(0, "tools")
+import hil_experiment as h
+text = open("config/scenarios/hubo_debris_singular.ini", encoding="utf-8").read()
+def die(msg, code=1):
+    sys.exit(msg)
+print(" ".join(h._run_like(h._sections(text), "hubo_debris_singular", die)))
+PY
+)
+clear=$(echo "$sargs" | awk '{for (i = 1; i < NF; i++) if ($i == "--clearance") print $(i + 1)}')
+for p in 0 1 2 3 4 5 6 7 8 9; do
+    # shellcheck disable=SC2086
+    "$bin" --singular-targets 10 --seed 1 --pile $p $sargs || echo "hubo_reach failed for pile $p"
+done >"$tmp/singular.txt" 2>&1
+out=$(/usr/bin/python3 tools/hubo_reach/check_singular_targets.py "$clear" <"$tmp/singular.txt")
+check $? "hubo_reach --singular-targets ($sargs): $out"

@@ -92,6 +92,14 @@ static double torso_distance(vec3_t p)
     return sqrt(d2);
 }
 
+/* What the HIL run of the targets does differently from reach_setup_init's defaults (the scenario's
+ * files, passed by tools/hil_experiment.py): the pre-check reaches as the run will. */
+typedef struct {
+    double clearance_m;        /* every link at least this far from the torso, all along (m): FCC/OA's margin + band */
+    double approach_speed_m_s; /* the second line's tool speed ([reach] approach_speed_m_s) */
+    double velocity_frac;      /* the path scaling's joint-velocity fraction (limits.velocity_frac) */
+} run_like_t;
+
 /*
  * The singularity version of the debris experiment (issue 19): targets the arm alone CAN reach from
  * the nominal pelvis, but whose reach ends near the inescapable stretch singularity. Each is drawn
@@ -107,16 +115,25 @@ static double torso_distance(vec3_t p)
  *     at least 0.80 m above the ground (clear over the pile, whose boxes end under 0.65 m) and 0.10 m
  *     from the torso; the approach axis points away from the shoulder (cos >= 0.5);
  *   - the kinematic arm-alone reach (reach_run, pelvis fixed), as the HIL runs it: from the HIL
- *     scenario's ready pose to the approach point (not failed), then on from there to the target,
- *     which it reaches through the singularity (outcome singular: reached, not failed), every joint
- *     but REB 0.3 rad or more inside its limits on the way.
+ *     scenario's ready pose to the approach point (not failed), then on from there to the target at
+ *     the run's approach speed and joint-velocity fraction, which it reaches through the singularity
+ *     (outcome singular: reached, not failed), every joint but REB 0.3 rad or more inside its limits
+ *     on the way;
+ *   - the arm clear of its own torso, by the controller's own computation (the collision model
+ *     config/robots/hubo_arm_collision.ini, prox_compute with libccd, as app_body feeds FCC/OA): at
+ *     the drawn configuration and at every cycle of both lines, every link at least clearance_m
+ *     (FCC/OA's proximity margin + band of the scenario) from it, so the run's proximity rule never
+ *     has to act and the simulator's torso never stops the arm. (Without this check a draw whose
+ *     upper arm lay 27 mm inside the torso passed: its tool, wrist and approach point were clear.)
  * Prints [reachN] sections (box = -1) with the joint draw, r and the measure as comments.
  */
-static int singular_targets(reach_setup_t *s, int n, unsigned long long seed, int pile)
+static int singular_targets(reach_setup_t *s, int n, unsigned long long seed, int pile, const run_like_t *rl)
 {
     /* the HIL scenario's ready pose (config/scenarios/hubo_debris_singular.ini [start]) */
     const double ready[7] = {0.6, -0.25, 0, -2.0, 0, 0.9, 0};
     memcpy(s->q_ready, ready, sizeof ready);
+    s->red.limit_velocity_frac = r_from_double(rl->velocity_frac);
+    const double line_speed = s->line_speed_m_s;
     uint64_t rng = seed * 1000003ull + (uint64_t)pile * 7919ull + 19;
     wb_pelvis_t u0 = {{R_ZERO, R_ZERO, R_ZERO, R_ZERO}};
     frame_t base = whole_body_arm_base(&s->body, &u0);
@@ -166,7 +183,8 @@ static int singular_targets(reach_setup_t *s, int n, unsigned long long seed, in
         if (r_to_double(tw.p.x[0]) < 0.35 || r_to_double(tw.p.x[1]) < -0.65 || r_to_double(tw.p.x[1]) > 0.05 ||
             r_to_double(tw.p.x[2]) < 0.80 || r_to_double(ww.x[2]) < 0.80 || r_to_double(via.x[2]) < 0.80 ||
             r_to_double(vec3_dot(a, wdir)) < 0.5 || torso_distance(ks.tool.p) < 0.10 ||
-            torso_distance(ks.wrist_center) < 0.10 || torso_distance(via_arm) < 0.10) {
+            torso_distance(ks.wrist_center) < 0.10 || torso_distance(via_arm) < 0.10 ||
+            reach_self_distance(s, q) < rl->clearance_m) {
             continue;
         }
         reach_target_t t;
@@ -181,15 +199,19 @@ static int singular_targets(reach_setup_t *s, int n, unsigned long long seed, in
         tv.pose.p = via;
         memcpy(s->q_ready, ready, sizeof ready);
         reach_run(s, &tv, false, &res); /* the approach point, on the way */
-        if (res.outcome == REACH_FAILED || !wrist_clear(&res)) {
+        if (res.outcome == REACH_FAILED || !wrist_clear(&res) || res.min_self_distance_m < rl->clearance_m) {
             continue;
         }
+        double clear1 = res.min_self_distance_m;
         memcpy(s->q_ready, res.final_q, sizeof res.final_q); /* then on from there, as the HIL's two lines */
+        s->line_speed_m_s = rl->approach_speed_m_s;
         reach_run(s, &t, false, &res);
+        s->line_speed_m_s = line_speed;
         memcpy(s->q_ready, ready, sizeof ready);
-        if (res.outcome != REACH_SINGULAR || !wrist_clear(&res)) {
+        if (res.outcome != REACH_SINGULAR || !wrist_clear(&res) || res.min_self_distance_m < rl->clearance_m) {
             continue;
         }
+        double clear = fmin(clear1, res.min_self_distance_m);
         found++;
         double qw[4], tr = r_to_double(tw.R.m[0][0]) + r_to_double(tw.R.m[1][1]) + r_to_double(tw.R.m[2][2]);
         double M[3][3];
@@ -220,6 +242,11 @@ static int singular_targets(reach_setup_t *s, int n, unsigned long long seed, in
                r_to_double(q[6]));
         printf("# r_nominal_m = %.5f, upper_arm_m3 = %.5f (threshold %.5f), kinematic arm alone: %s, min upper %.5f\n",
                r, r_to_double(ms.upper_arm), thr, reach_outcome_name(res.outcome), res.min_upper_arm_m3);
+        if (clear < 1e8) {
+            printf("# torso clearance along the kinematic reach %.4f m (>= %.4f)\n", clear, rl->clearance_m);
+        } else {
+            printf("# torso clearance along the kinematic reach beyond the collision model's influence radius\n");
+        }
         printf("target_m = %.6f, %.6f, %.6f\ntarget_quat_wxyz = %.9f, %.9f, %.9f, %.9f\nbox = -1\n\n",
                r_to_double(tw.p.x[0]), r_to_double(tw.p.x[1]), r_to_double(tw.p.x[2]), qw[0] / qn, qw[1] / qn,
                qw[2] / qn, qw[3] / qn);
@@ -230,7 +257,8 @@ static int singular_targets(reach_setup_t *s, int n, unsigned long long seed, in
 static void usage(void)
 {
     fprintf(stderr, "usage: hubo_reach [--targets N] [--seed S] [--out DIR] [--base-z M] [--boxes N] [--robot F] [--body F] [--constraint F]\n"
-                    "       hubo_reach --singular-targets N [--seed S] [--pile P]\n");
+                    "       hubo_reach --singular-targets N [--seed S] [--pile P] --clearance M --approach-speed V\n"
+                    "                  --velocity-frac F [--collision F]\n");
 }
 
 int main(int argc, char **argv)
@@ -240,6 +268,8 @@ int main(int argc, char **argv)
     const char *out = ".", *robot = NULL, *body = NULL, *cons = NULL;
     double base_z = -1, boxes = -1;
     int singular_n = 0, pile = 0;
+    run_like_t rl = {-1, -1, -1};
+    const char *collision = "config/robots/hubo_arm_collision.ini";
     for (int i = 1; i < argc; i++) {
         const char *v = i + 1 < argc ? argv[i + 1] : NULL;
         if (v == NULL) {
@@ -259,6 +289,14 @@ int main(int argc, char **argv)
             boxes = strtod(v, &end);
         } else if (strcmp(argv[i], "--singular-targets") == 0) {
             singular_n = (int)strtol(v, &end, 10);
+        } else if (strcmp(argv[i], "--clearance") == 0) {
+            rl.clearance_m = strtod(v, &end);
+        } else if (strcmp(argv[i], "--approach-speed") == 0) {
+            rl.approach_speed_m_s = strtod(v, &end);
+        } else if (strcmp(argv[i], "--velocity-frac") == 0) {
+            rl.velocity_frac = strtod(v, &end);
+        } else if (strcmp(argv[i], "--collision") == 0) {
+            collision = v;
         } else if (strcmp(argv[i], "--pile") == 0) {
             pile = (int)strtol(v, &end, 10);
         } else if (strcmp(argv[i], "--robot") == 0) {
@@ -296,7 +334,17 @@ int main(int argc, char **argv)
             fprintf(stderr, "hubo_reach: --singular-targets must be 1..32 and --pile >= 0\n");
             return 2;
         }
-        return singular_targets(&s, singular_n, seed, pile);
+        if (!(rl.clearance_m >= 0 && rl.clearance_m < 0.15) || !(rl.approach_speed_m_s > 0) ||
+            !(rl.velocity_frac > 0 && rl.velocity_frac <= 1)) {
+            fprintf(stderr, "hubo_reach: --singular-targets needs --clearance in [0, 0.15) m, --approach-speed > 0 "
+                            "and --velocity-frac in (0, 1] (the HIL scenario's)\n");
+            return 2;
+        }
+        if (reach_setup_self_check(&s, collision, err, sizeof err) != 0) {
+            fprintf(stderr, "hubo_reach: %s\n", err);
+            return 1;
+        }
+        return singular_targets(&s, singular_n, seed, pile, &rl);
     }
     if (base_z >= 0) {
         s.debris.base_z_m = base_z;

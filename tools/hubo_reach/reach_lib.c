@@ -9,6 +9,7 @@
 #include "body_config.h"
 #include "debris.h"
 #include "kinematics.h"
+#include "proximity_ccd.h"
 #include "robot_config.h"
 #include "scalar_conv.h"
 #include "singularity.h"
@@ -82,6 +83,36 @@ int reach_setup_init(reach_setup_t *s, const char *arm_ini, const char *body_ini
     s->approach_tilt_min_rad = 0.0 * M_PI / 180.0;
     s->approach_tilt_max_rad = 20.0 * M_PI / 180.0;
     return 0;
+}
+
+int reach_setup_self_check(reach_setup_t *s, const char *path, char *err, size_t errlen)
+{
+    if (collision_config_load(path, &s->self, err, errlen) != 0 ||
+        collision_config_check(&s->self, &s->arm, err, errlen) != 0) {
+        return -1;
+    }
+    s->self_check = true;
+    return 0;
+}
+
+/* The nearest link–torso distance at ks, as app_body hands it to FCC/OA (prox_compute, the model's
+ * base-fixed shapes as the obstacles). */
+static double self_distance(const reach_setup_t *s, const kin_state_t *ks)
+{
+    prox_params_t pp;
+    prox_params_default(&s->self, &pp);
+    proximity_t p[1];
+    prox_stats_t st;
+    return prox_compute(&s->self, ks, NULL, 0, &pp, p, 1, &st) > 0 ? r_to_double(p[0].distance_m) : 1e9;
+}
+
+double reach_self_distance(const reach_setup_t *s, const real_t *q)
+{
+    kin_state_t ks;
+    if (!s->self_check || kinematics_compute(&s->arm, q, KIN_REF_TOOL, &ks) != KIN_OK) {
+        return 1e9;
+    }
+    return self_distance(s, &ks);
 }
 
 static vec3_t v3(double x, double y, double z) { return vec3_make(r_from_double(x), r_from_double(y), r_from_double(z)); }
@@ -183,6 +214,7 @@ void reach_run(const reach_setup_t *s, const reach_target_t *t, bool use_pelvis,
     res->opt_status = PELVIS_OPT_OK;
     res->min_manipulability = 1e9;
     res->min_upper_arm_m3 = 1e9;
+    res->min_self_distance_m = 1e9;
     wb_pelvis_t u0 = {{R_ZERO, R_ZERO, R_ZERO, R_ZERO}};
     wb_pelvis_t u = u0;
     res->r_target_m = r_to_double(pelvis_opt_distance(&s->body, &u0, t->wrist));
@@ -260,6 +292,9 @@ void reach_run(const reach_setup_t *s, const reach_target_t *t, bool use_pelvis,
             }
             if (cl == SING_INESCAPABLE || upper_singular) {
                 res->inescapable_cycles++;
+            }
+            if (s->self_check) {
+                res->min_self_distance_m = fmin(res->min_self_distance_m, self_distance(s, &ks));
             }
         }
         if (getenv("HUBO_REACH_DEBUG") && c % 100 == 0) {

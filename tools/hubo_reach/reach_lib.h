@@ -23,6 +23,7 @@
 #include <stdint.h>
 
 #include "chain.h"
+#include "collision_config.h"
 #include "pelvis_opt.h"
 #include "redundancy.h"
 #include "scene.h"
@@ -50,6 +51,8 @@ typedef struct {
     double tol_rot_rad;            /*          and orientation error below this */
     double approach_tilt_min_rad;  /* grasp approach: tilt from straight down, drawn in [min, max] */
     double approach_tilt_max_rad;
+    bool self_check;               /* record the links' least distance to the torso along the reach (self, libccd) */
+    coll_model_t self;             /* the arm's collision model with its base-fixed torso (hubo_arm_collision.ini) */
 } reach_setup_t;
 
 /** One grasp target. */
@@ -93,6 +96,8 @@ typedef struct {
     redundancy_error_t last_error;
     double final_q[7];          /* the arm's joints at the end (rad) */
     double min_margin_rad[7];   /* each joint's least distance to its limits along the reach (rad) */
+    double min_self_distance_m; /* self_check: the least link–torso distance along the reach, as the controller
+                                   computes it (prox_compute on the same model; 1e9 beyond its influence radius) */
 } reach_result_t;
 
 /**
@@ -114,6 +119,15 @@ int reach_make_target(const reach_setup_t *s, uint64_t base_seed, int i, reach_t
 
 /** The Monte Carlo's ε (m³) as read with the constraint: a reach whose min_upper_arm_m3 is below it came near-singular. */
 double reach_epsilon_m3(const reach_setup_t *s);
+
+/**
+ * Loads the arm's collision model (path) for self_check: from then on reach_run records
+ * min_self_distance_m. Returns 0, or -1 with a message in err.
+ */
+int reach_setup_self_check(reach_setup_t *s, const char *path, char *err, size_t errlen);
+
+/** The least link–torso distance (m) of the model loaded by reach_setup_self_check at q (rad); 1e9 beyond its influence radius. */
+double reach_self_distance(const reach_setup_t *s, const real_t *q);
 
 /** One reach from q_ready at the nominal pelvis; with use_pelvis the optimisation runs first. */
 void reach_run(const reach_setup_t *s, const reach_target_t *t, bool use_pelvis, reach_result_t *res);
