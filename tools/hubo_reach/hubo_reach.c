@@ -105,7 +105,7 @@ typedef struct {
  * the nominal pelvis, but whose reach ends near the inescapable stretch singularity. Each is drawn
  * in joint space: q uniform within the limits (0.1 rad inside), the wrist joints within ±0.5 rad
  * (the approach axis roughly along the forearm; RWP in [0.35, 0.8] rad, on the ready pose's side of
- * the escapable wrist singularity at RWP = 0: a first draw across it ended reaches in tracking faults) and REB (q4) 0.028-0.058 rad inside its -11.59 deg
+ * the escapable wrist singularity at RWP = 0: a first draw across it ended reaches in tracking faults) and REB (q4) 0.04-0.075 rad inside its -11.59 deg
  * stretch limit (beyond the controller's 0.02 rad position margin); its tool pose at the nominal
  * pelvis is the target. Kept when, checked here before any run:
  *   - the upper-arm measure at q is under sing_upper_frac·ε (the reach ends near an inescapable
