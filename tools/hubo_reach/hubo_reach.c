@@ -79,8 +79,9 @@ static double sm_uniform(uint64_t *x, double lo, double hi)
     return lo + (hi - lo) * (double)(sm_next(x) >> 11) * (1.0 / 9007199254740992.0);
 }
 
-/* Closest distance of point p (arm base frame) to the torso box of config/controllers/hubo_whole_body.ini
- * [self_collision] (centre (0, 0.242, -0.206), half sizes (0.125, 0.15, 0.225) m). */
+/* Closest distance of point p (arm base frame) to the torso box of config/robots/hubo_arm_collision.ini
+ * [shape7] (centre (0, 0.242, -0.206), half sizes (0.125, 0.15, 0.225) m): the points' 0.10 m room below.
+ * The links' clearance is the collision model's own, by libccd (reach_self_distance). */
 static double torso_distance(vec3_t p)
 {
     const double c[3] = {0, 0.242, -0.206}, h[3] = {0.125, 0.15, 0.225};
