@@ -44,14 +44,14 @@ int obstacle_truth_init(obstacle_truth_t *t, const chain_model_t *m, const sim_s
     return 0;
 }
 
-void obstacle_truth_step(obstacle_truth_t *t, const chain_model_t *m, const double *q, const sim_contact_t *contact,
-                         int n_contacts, double t_s)
+void obstacle_truth_step(obstacle_truth_t *t, const chain_model_t *m, const double *q, const sim_snapshot_t *snap,
+                         double t_s)
 {
     t->steps++;
     double F[3] = {0, 0, 0};
     bool touch = false;
-    for (int c = 0; c < n_contacts; c++) {
-        const sim_contact_t *k = &contact[c];
+    for (int c = 0; c < snap->n_contacts; c++) {
+        const sim_contact_t *k = &snap->contact[c];
         double sign = 0;
         if (k->a_kind == SIM_TOUCH_LINK && k->b_kind == SIM_TOUCH_OBJECT) {
             sign = 1; /* force_n is the force on a, the link */

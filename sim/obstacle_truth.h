@@ -43,12 +43,9 @@ typedef struct {
 int obstacle_truth_init(obstacle_truth_t *t, const chain_model_t *m, const sim_scene_t *s, const char *collision_path,
                         char *err, size_t errlen);
 
-/**
- * One world step: the true joint angles q (rad) and the world's contacts now (contact[0..n_contacts-1],
- * sim_world_contacts); t_s the world time (s).
- */
-void obstacle_truth_step(obstacle_truth_t *t, const chain_model_t *m, const double *q, const sim_contact_t *contact,
-                         int n_contacts, double t_s);
+/** One world step: the true joint angles q (rad) and the world's contacts now; t_s the world time (s). */
+void obstacle_truth_step(obstacle_truth_t *t, const chain_model_t *m, const double *q, const sim_snapshot_t *snap,
+                         double t_s);
 
 /** Writes the results as JSON members (no braces, each line ending with a comma). */
 void obstacle_truth_write_json(const obstacle_truth_t *t, double period_s, FILE *f);

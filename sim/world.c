@@ -1114,12 +1114,6 @@ void sim_world_snapshot(const sim_world_t *w, sim_snapshot_t *s)
     }
 }
 
-const sim_contact_t *sim_world_contacts(const sim_world_t *w, int *n)
-{
-    *n = w->n_contacts;
-    return w->contact;
-}
-
 static void dump_vec(FILE *f, const char *name, const double *v, int n)
 {
     fprintf(f, "%s", name);

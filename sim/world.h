@@ -151,13 +151,6 @@ void sim_world_tau_ext(const sim_world_t *w, double *tau);
 void sim_world_snapshot(const sim_world_t *w, sim_snapshot_t *s);
 
 /**
- * The contacts of the last step, the ones sim_world_snapshot copies (forces filled after the step),
- * without the rest of the snapshot: *n is set to their count. The array is the world's own, valid
- * until the next step.
- */
-const sim_contact_t *sim_world_contacts(const sim_world_t *w, int *n);
-
-/**
  * The joint-space mass matrix at the current state, without (rotor = 0) or
  * with (rotor = 1) the reflected rotor inertias on the diagonal; n×n
  * row-major into M (n = sim_world_n_joints). The simulator's own model.

@@ -365,10 +365,9 @@ static void step_world(sim_node_t *sn)
         }
     }
     if (sn->ot.n_obstacles > 0 || sn->scene != NULL) {
-        /* the contacts alone (the world's own array): a whole snapshot each step cost the debris scenes */
-        int nc = 0;
-        const sim_contact_t *ct = sim_world_contacts(sn->w, &nc);
-        obstacle_truth_step(&sn->ot, sn->m, q, ct, nc, sim_world_time(sn->w));
+        static sim_snapshot_t snap; /* large; one world per process */
+        sim_world_snapshot(sn->w, &snap);
+        obstacle_truth_step(&sn->ot, sn->m, q, &snap, sim_world_time(sn->w));
     }
     /* bus time of the cycle just ended */
     double load = (double)bus_time_cycle_load_ppm(&sn->cyc) / 1e6;
