@@ -61,8 +61,9 @@ void ctl_goal_handle(ctl_telem_t *T, app_ctl_t *app, ctl_fault_log_t *log, const
         ctl_telem_traj(T, app, ARMLCM_TRAJECTORY_STATUS_T_STATE_REJECTED, g.goal_id, why);
         app->met.goals_refused++;
         *refused = true;
-    } else if (app_ctl_submit_goal(app, &g, why, sizeof why) != 0) {
-        ctl_telem_traj(T, app, ARMLCM_TRAJECTORY_STATUS_T_STATE_REJECTED, g.goal_id, why);
+    } else if (app_ctl_post_goal(app, &g, why, sizeof why) != 0) {
+        /* refused by the intake's checks: the goal_refused fault carries the REJECTED status (drain_faults),
+         * as it does for a refusal at the end of the sliced admission over the next cycles */
         *refused = true;
     }
 }

@@ -18,7 +18,12 @@
 void ctl_goal_from_scenario(const scn_goal_t *sg, int id, app_goal_t *g);
 /** An ARM_GOAL as an app_goal_t; -1 with the reason in why when the controller cannot take its frame. */
 int ctl_goal_from_lcm(const armlcm_cartesian_goal_t *m, app_goal_t *g, char *why, size_t len);
-/** Hands ARM_GOAL m to app; *refused says whether it was refused (then published and logged). */
+/**
+ * Hands ARM_GOAL m to app (app_ctl_post_goal: its cheap checks now, the admission in slices over the
+ * next cycles, never unbounded work in this call); *refused says whether it was refused at once. Every
+ * refusal, now or when its admission ends, is published (ARM_FAULT, ARM_TRAJ_STATUS REJECTED) from the
+ * goal_refused fault by the loop's fault drain.
+ */
 void ctl_goal_handle(ctl_telem_t *T, app_ctl_t *app, ctl_fault_log_t *log, const armlcm_cartesian_goal_t *m,
                      bool *refused);
 

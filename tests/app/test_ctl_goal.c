@@ -309,6 +309,57 @@ static void test_rotation_only_goal(void **state)
     assert_string_equal(v, why);
 }
 
+/* The ARM_GOAL handler does no admission work in the call (issue 16: admission out of the cycle's
+ * unbounded path): a reachable 0.25 m line and an unreachable target inside the reach sphere both
+ * leave the handler pending, with the admission then run in slices (its work per cycle bounded by
+ * admission_work_per_cycle); the reachable one starts, the unreachable one is refused with the
+ * goal_refused fault (which the loop publishes as ARM_FAULT and REJECTED). */
+static void test_lcm_goal_admitted_in_slices(void **state)
+{
+    (void)state;
+    app_fixture_load(&fx, SCENARIO);
+    enable();
+    ctl_telem_t T;
+    memset(&T, 0, sizeof T); /* no link: the handler's publications go nowhere */
+    static ctl_fault_log_t log;
+    memset(&log, 0, sizeof log);
+    double p[3], q[4];
+    target_from_tool(-0.25, 0.0, p, q);
+    armlcm_cartesian_goal_t m = lcm_goal(60, p, q, 0.1);
+    bool refused = true;
+    ctl_goal_handle(&T, &fx.a, &log, &m, &refused);
+    assert_false(refused);
+    char why[APP_REASON_LEN];
+    assert_int_equal(app_ctl_goal_verdict(&fx.a, 60, why, sizeof why), APP_VERDICT_PENDING);
+    assert_true(fx.a.admitting);
+    assert_int_equal(fx.a.adm.work, 0); /* no IK iteration in the handler's call */
+    int k = 0;
+    while (app_ctl_goal_verdict(&fx.a, 60, why, sizeof why) == APP_VERDICT_PENDING && k++ < 200) {
+        step1();
+    }
+    assert_int_equal(app_ctl_goal_verdict(&fx.a, 60, why, sizeof why), APP_VERDICT_ACCEPTED);
+    print_message("reachable 0.25 m line over LCM: admitted after %d cycles\n", k);
+
+    /* through the base (fault_goal_unreachable's target): refused by the admission, not in the call */
+    app_fixture_load(&fx, SCENARIO);
+    enable();
+    double pu[3] = {0.0, 0.0, 0.05};
+    m = lcm_goal(61, pu, q, 0.1);
+    ctl_goal_handle(&T, &fx.a, &log, &m, &refused);
+    assert_false(refused);
+    assert_int_equal(app_ctl_goal_verdict(&fx.a, 61, why, sizeof why), APP_VERDICT_PENDING);
+    k = 0;
+    while (app_ctl_goal_verdict(&fx.a, 61, why, sizeof why) == APP_VERDICT_PENDING && k++ < 400) {
+        step1();
+    }
+    assert_int_equal(app_ctl_goal_verdict(&fx.a, 61, why, sizeof why), APP_VERDICT_REFUSED);
+    assert_int_equal(fx.a.faults[fx.a.faults_n - 1].code, APP_FAULT_GOAL_REFUSED);
+    assert_int_equal(fx.a.faults[fx.a.faults_n - 1].goal_id, 61);
+    assert_false(fx.a.moving);
+    assert_true(k >= 2); /* more work than one cycle's slice: the verdict took several cycles */
+    print_message("unreachable target over LCM: refused after %d cycles: %s\n", k, why);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -316,6 +367,7 @@ int main(void)
         cmocka_unit_test(test_goal_config_file),
         cmocka_unit_test(test_angular_speed_sets_duration),
         cmocka_unit_test(test_rotation_only_goal),
+        cmocka_unit_test(test_lcm_goal_admitted_in_slices),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
