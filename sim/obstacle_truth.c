@@ -44,10 +44,8 @@ int obstacle_truth_init(obstacle_truth_t *t, const chain_model_t *m, const sim_s
     return 0;
 }
 
-void obstacle_truth_step(obstacle_truth_t *t, const chain_model_t *m, const double *q, const sim_snapshot_t *snap,
-                         double t_s)
+double obstacle_truth_contacts(obstacle_truth_t *t, const sim_snapshot_t *snap)
 {
-    t->steps++;
     double F[3] = {0, 0, 0};
     bool touch = false;
     for (int c = 0; c < snap->n_contacts; c++) {
@@ -65,9 +63,19 @@ void obstacle_truth_step(obstacle_truth_t *t, const chain_model_t *m, const doub
             }
         }
     }
-    if (touch) {
+    if (!touch) {
+        return -1;
+    }
+    double f = sqrt(F[0] * F[0] + F[1] * F[1] + F[2] * F[2]);
+    t->contact_force_max_n = fmax(t->contact_force_max_n, f);
+    return f;
+}
+
+void obstacle_truth_step(obstacle_truth_t *t, const chain_model_t *m, const double *q, bool touched, double t_s)
+{
+    t->steps++;
+    if (touched) {
         t->contact_steps++;
-        t->contact_force_max_n = fmax(t->contact_force_max_n, sqrt(F[0] * F[0] + F[1] * F[1] + F[2] * F[2]));
         if (t->first_contact_t_s < 0) {
             t->first_contact_t_s = t_s;
         }

@@ -29,8 +29,8 @@ typedef struct {
     /* results */
     double min_distance_m;    /* over the run (m); 1e9 when none was within the influence radius */
     int min_distance_link;
-    uint64_t contact_steps;   /* steps with at least one robot-link–object contact */
-    double contact_force_max_n; /* the largest |Σ F| on the robot from the objects in one step (N) */
+    uint64_t contact_steps;   /* periods with at least one robot-link–object contact in one of their steps */
+    double contact_force_max_n; /* the largest |Σ F| on the robot from the objects in one internal step (N) */
     double first_contact_t_s, last_contact_t_s; /* -1: none */
     uint64_t steps;
 } obstacle_truth_t;
@@ -43,9 +43,20 @@ typedef struct {
 int obstacle_truth_init(obstacle_truth_t *t, const chain_model_t *m, const sim_scene_t *s, const char *collision_path,
                         char *err, size_t errlen);
 
-/** One world step: the true joint angles q (rad) and the world's contacts now; t_s the world time (s). */
-void obstacle_truth_step(obstacle_truth_t *t, const chain_model_t *m, const double *q, const sim_snapshot_t *snap,
-                         double t_s);
+/**
+ * One internal world step (dt_s): the contacts between robot links and scene objects in snap. Returns
+ * the magnitude of their total force on the robot (N), or -1 when no link touches an object; the run's
+ * largest force (contact_force_max_n) is taken over these steps, so a short peak is not missed between
+ * two control periods.
+ */
+double obstacle_truth_contacts(obstacle_truth_t *t, const sim_snapshot_t *snap);
+
+/**
+ * One world period (the lockstep unit, after its internal steps went through obstacle_truth_contacts):
+ * touched whether one of them had a robot–object contact, q the true joint angles now (rad), t_s the
+ * world time (s). Counts the contact period and updates the closest distance.
+ */
+void obstacle_truth_step(obstacle_truth_t *t, const chain_model_t *m, const double *q, bool touched, double t_s);
 
 /** Writes the results as JSON members (no braces, each line ending with a comma). */
 void obstacle_truth_write_json(const obstacle_truth_t *t, double period_s, FILE *f);

@@ -21,7 +21,7 @@ void sim_debris_defaults(sim_debris_params_t *d)
     d->settle_v_max_m_s = 0.005;
 }
 
-enum { SEEN_SIZE = 1, SEEN_XYZ = 2, SEEN_RADIUS = 4, SEEN_LENGTH = 8 };
+enum { SEEN_SIZE = 1, SEEN_XYZ = 2, SEEN_RADIUS = 4, SEEN_LENGTH = 8, SEEN_DAMPING = 16 };
 
 typedef struct {
     sim_scene_t *s;
@@ -93,6 +93,21 @@ static int object_key(loader_t *L, sim_shape_t shape, const char *section, const
         }
         if (o->mass_kg < 0) {
             cfg_error(L->err, section, key, "must be >= 0 (0 = static)");
+            return 0;
+        }
+        return 1;
+    }
+    if (strcmp(key, "contact_stiffness_n_m") == 0) {
+        return number(L, section, key, value, &o->contact_stiffness_n_m) &&
+               positive(L, section, key, &o->contact_stiffness_n_m, 1);
+    }
+    if (strcmp(key, "contact_damping_ns_m") == 0) {
+        L->seen[idx] |= SEEN_DAMPING;
+        if (!number(L, section, key, value, &o->contact_damping_ns_m)) {
+            return 0;
+        }
+        if (o->contact_damping_ns_m < 0) {
+            cfg_error(L->err, section, key, "must be >= 0");
             return 0;
         }
         return 1;
@@ -233,6 +248,8 @@ int sim_scene_load(const char *path, sim_scene_t *s, char *err, size_t errlen)
         if ((L.seen[i] & need) != need) {
             cfg_error(&e, s->object[i].name, (L.seen[i] & SEEN_XYZ) ? "size_m/radius_m/length_m" : "xyz_m",
                       "missing");
+        } else if ((L.seen[i] & SEEN_DAMPING) && !(s->object[i].contact_stiffness_n_m > 0)) {
+            cfg_error(&e, s->object[i].name, "contact_damping_ns_m", "needs contact_stiffness_n_m");
         }
     }
     const sim_debris_params_t *d = &s->debris;

@@ -9,6 +9,10 @@
  *   [sphereN]  radius_m, xyz_m, mass_kg
  *   [debris]   seed, n_boxes, region_min_m = x, y, region_max_m = x, y, base_z_m,
  *              size_min_m, size_max_m, density_kg_m3, settle_s, settle_v_max_m_s
+ *            Every object may also give its contact compliance: contact_stiffness_n_m (N/m, > 0)
+ *            and contact_damping_ns_m (N·s/m, >= 0, only with a stiffness): every contact that
+ *            touches the object is then a spring-damper of these constants (world.c turns them
+ *            into ODE's per-contact ERP/CFM); without them the sim config's contact_erp/cfm.
  * N runs from 1 to SIM_MAX_OBJECTS. Every number's unit is in its key; an
  * unknown section or key, a missing size or position, a non-positive size, a
  * negative mass, or a bad number is an error naming file, line, section and key.
@@ -30,6 +34,8 @@ typedef struct {
     double xyz_m[3];  /* centre in the world frame */
     double rpy_rad[3]; /* R = Rz(yaw)·Ry(pitch)·Rx(roll) */
     double mass_kg;    /* 0 = static (fixed to the world) */
+    double contact_stiffness_n_m; /* > 0: contacts with it are this spring (N/m); 0: the sim config's ERP/CFM */
+    double contact_damping_ns_m;  /* their damper (N·s/m), with a stiffness only */
     char name[24];     /* the section name, e.g. "box3" */
 } sim_object_t;
 

@@ -196,6 +196,7 @@ struct sim_world {
     int n_objects;
     dBodyID obj_body[SIM_MAX_OBJECTS];
     dGeomID obj_geom[SIM_MAX_OBJECTS];
+    double obj_k[SIM_MAX_OBJECTS], obj_c[SIM_MAX_OBJECTS]; /* contact spring (N/m), damper (N·s/m); k 0: cfg's */
     double t_s;
     long steps;
     /* state, chain order */
@@ -848,11 +849,28 @@ static void near_callback(void *data, dGeomID o1, dGeomID o2)
     dContact c[16];
     int maxc = w->cfg.contact_max_per_pair < 16 ? w->cfg.contact_max_per_pair : 16;
     int nc = dCollide(o1, o2, maxc, &c[0].geom, sizeof(dContact));
+    /* an object with a contact compliance makes every contact on it that spring-damper (the softer
+     * object's when both have one): ODE's soft constraint is exactly an implicit spring-damper with
+     * ERP = h·k/(h·k + c), CFM = 1/(h·k + c) (ODE manual, "Joint error and ERP"/"Soft constraint
+     * and CFM"), so the contact force no longer depends on the step (docs/sim.md, "Contacts") */
+    double erp = w->cfg.contact_erp, cfm = w->cfg.contact_cfm, k = 0, cd = 0;
+    const geom_tag_t *tt[2] = {t1, t2};
+    for (int s = 0; s < 2; s++) {
+        if (tt[s]->kind == SIM_TOUCH_OBJECT && w->obj_k[tt[s]->index] > 0 && (k == 0 || w->obj_k[tt[s]->index] < k)) {
+            k = w->obj_k[tt[s]->index];
+            cd = w->obj_c[tt[s]->index];
+        }
+    }
+    if (k > 0) {
+        double hk = w->cfg.dt_s * k;
+        erp = hk / (hk + cd);
+        cfm = 1.0 / (hk + cd);
+    }
     for (int i = 0; i < nc && w->n_contacts < SIM_MAX_CONTACTS; i++) {
         c[i].surface.mode = dContactSoftERP | dContactSoftCFM | dContactApprox1;
         c[i].surface.mu = w->cfg.contact_mu;
-        c[i].surface.soft_erp = w->cfg.contact_erp;
-        c[i].surface.soft_cfm = w->cfg.contact_cfm;
+        c[i].surface.soft_erp = erp;
+        c[i].surface.soft_cfm = cfm;
         c[i].surface.bounce = 0;
         dJointID cj = dJointCreateContact(w->world, w->contacts, &c[i]);
         dJointAttach(cj, b1, b2);
@@ -1204,6 +1222,8 @@ int sim_world_add_object(sim_world_t *w, const sim_object_t *o)
     if (add_geom(w, g, SIM_TOUCH_OBJECT, idx, -1) != 0) {
         return -1;
     }
+    w->obj_k[idx] = o->contact_stiffness_n_m > 0 ? o->contact_stiffness_n_m : 0;
+    w->obj_c[idx] = w->obj_k[idx] > 0 && o->contact_damping_ns_m > 0 ? o->contact_damping_ns_m : 0;
     xf_t x = xf_rpy(o->xyz_m, o->rpy_rad);
     dMatrix3 R = {0};
     R_to_ode(x.R, R);

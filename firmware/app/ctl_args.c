@@ -36,6 +36,7 @@ static const opt_t opts[] = {
     {"--plant-cpu", "N", OPT_INT, F(plant_cpu), -1, 4095, "pin the in-process robot's thread to CPU N (-1: not pinned)"},
     {"--rt-latency-qos", "", OPT_FLAG, F(rt_latency_qos), 0, 0, "hold /dev/cpu_dma_latency at 0 us while running"},
     {"--sim-config", "FILE", OPT_STR, F(sim_config), 0, 0, "in-process robot's simulator file (default config/sim/<robot>.ini)"},
+    {"--truth-trace", "FILE", OPT_STR, F(truth_trace), 0, 0, "in-process robot: write the simulator's per-period ground truth (CSV) to FILE at exit"},
     {"--fault", "KEY=VALUE", OPT_FAULT, F(faults), 0, 0, "inject a fault (docs/faults.md); up to 16, repeatable"},
     {"--quiet", "", OPT_FLAG, F(quiet), 0, 0, "print only errors"},
     {"--help", "", OPT_HELP, F(help), 0, 0, "print this help and exit"},

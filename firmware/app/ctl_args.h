@@ -31,6 +31,7 @@ typedef struct {
     int plant_cpu;       /* the in-process robot thread's CPU (-1: not pinned, CTL_CPU_AUTO) */
     bool rt_latency_qos; /* hold /dev/cpu_dma_latency at 0 us while running */
     const char *sim_config;
+    const char *truth_trace; /* the in-process robot's per-period ground truth (CSV), NULL: none */
     bool quiet;
     const char *faults[CTL_MAX_FAULTS]; /* --fault KEY=VALUE (docs/faults.md) */
     int n_faults;

@@ -7,7 +7,8 @@
  *
  * Order: fault_key (each --fault the controller does not take), prepare (configs; before the
  * controller opens CAN), start (after it has: the robot's thread begins answering), bus_load / cpu
- * (while running), stop (the thread joins), write_json (the report), close (frees everything).
+ * (while running), stop (the thread joins), write_json (the report), close (writes the ground-truth
+ * series when asked, frees everything).
  */
 #ifndef ARM_CTL_PLANT_H
 #define ARM_CTL_PLANT_H
@@ -33,6 +34,8 @@ typedef struct {
     int cpu;                   /* >= 0: the plant thread's CPU (realtime) */
     const char *const *faults; /* the --fault KEY=VALUE strings (the plant takes its own keys) */
     int n_faults;
+    const char *truth_trace;   /* NULL, or where close writes the per-period ground truth (CSV) */
+    double max_s;              /* the run's longest control time (s): sizes that series */
 } ctl_plant_env_t;
 
 typedef struct {

@@ -42,6 +42,10 @@ int ctl_program_configure(ctl_program_t *p, int argc, char **argv, const ctl_pla
     }
     bool inproc = ctl_can_is_inproc(p->A.can);
     p->plant = inproc ? plant : NULL;
+    if (p->A.truth_trace != NULL && p->plant == NULL) {
+        fprintf(stderr, "armctl: --truth-trace: only the in-process robot (--can inproc) has a ground truth to write\n");
+        return 2;
+    }
     if (ctl_setup_load(&p->S, &p->A, inproc, p->err, sizeof p->err) != 0) {
         fprintf(stderr, "armctl: %s\n", p->err);
         return 2;
@@ -76,7 +80,8 @@ int ctl_program_open_can(ctl_program_t *p)
             .m = &S->model, .bus = &S->bus, .scn = S->have_scn ? &S->scn : NULL, .sim_config = p->A.sim_config,
             .q0 = S->q0d, .rate_hz = S->P.rate_hz, .lockstep = S->lockstep,
             .rt_priority = S->lockstep ? 0 : (p->A.rt_priority > 1 ? p->A.rt_priority - 1 : 1),
-            .cpu = S->lockstep ? -1 : p->A.plant_cpu, .faults = p->A.faults, .n_faults = p->A.n_faults};
+            .cpu = S->lockstep ? -1 : p->A.plant_cpu, .faults = p->A.faults, .n_faults = p->A.n_faults,
+            .truth_trace = p->A.truth_trace, .max_s = S->max_s};
         if (p->plant->prepare(&env, p->err, sizeof p->err) != 0) {
             fprintf(stderr, "armctl: %s\n", p->err);
             return 3;

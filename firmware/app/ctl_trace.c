@@ -9,7 +9,7 @@
 static const char *const trace_fixed_cols[CTL_TRACE_FIXED] = {
     "t_s", "state", "goal_id", "path_time_s", "pd_x", "pd_y", "pd_z", "p_x", "p_y", "p_z", "path_err_m",
     "track_err_m", "theta_pre_rad", "theta_rate_rad_s", "strategy", "rule", "manipulability", "det_square",
-    "sing_class", "path_scale", "blend_max", "rot_err_rad"};
+    "sing_class", "path_scale", "blend_max", "rot_err_rad", "tau_ext_valid"};
 
 int ctl_trace_init(ctl_trace_t *t, int n, size_t rows)
 {
@@ -58,6 +58,7 @@ void ctl_trace_add(ctl_trace_t *t, const app_ctl_t *a)
         v ? r_to_double(tm->path_scale) : 1,
         wmax,
         v ? r_to_double(tm->rot_error_rad) : 0,
+        a->tau_ext_valid ? 1 : 0,
     };
     for (int c = 0; c < CTL_TRACE_FIXED; c++) {
         r[c] = (float)fixed[c];
@@ -69,6 +70,7 @@ void ctl_trace_add(ctl_trace_t *t, const app_ctl_t *a)
         j[2 * t->n + i] = (float)r_to_double(a->q_sp[i]);
         j[3 * t->n + i] = (float)r_to_double(a->qd_sp[i]);
         j[4 * t->n + i] = (float)r_to_double(a->tau[i]);
+        j[5 * t->n + i] = (float)r_to_double(a->tau_ext[i]);
     }
     t->rows++;
 }
@@ -82,7 +84,7 @@ int ctl_trace_write(const ctl_trace_t *t, const char *path)
     for (int c = 0; c < CTL_TRACE_FIXED; c++) {
         fprintf(f, "%s%s", c ? "," : "", trace_fixed_cols[c]);
     }
-    static const char *const per[CTL_TRACE_PER_JOINT] = {"q", "qd", "q_sp", "qd_sp", "tau"};
+    static const char *const per[CTL_TRACE_PER_JOINT] = {"q", "qd", "q_sp", "qd_sp", "tau", "tau_ext"};
     for (int k = 0; k < CTL_TRACE_PER_JOINT; k++) {
         for (int i = 0; i < t->n; i++) {
             fprintf(f, ",%s%d", per[k], i + 1);

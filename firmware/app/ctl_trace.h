@@ -2,7 +2,8 @@
  * ctl_trace.h - the per-cycle trace (armctl --trace FILE.csv): preallocated before the loop (no
  * allocation in it), one row of floats per kept cycle, written as CSV at exit. Columns: t_s, state,
  * goal_id, path time, desired and actual tool point (m), path/tracking error (m), the redundancy
- * telemetry, then q, qd, q_sp, qd_sp (rad, rad/s) and tau (N·m) of every joint.
+ * telemetry, whether the momentum observer's estimate is valid, then q, qd, q_sp, qd_sp (rad, rad/s),
+ * tau and the observer's tau_ext (N·m, 0 while not valid) of every joint.
  */
 #ifndef ARM_CTL_TRACE_H
 #define ARM_CTL_TRACE_H
@@ -11,8 +12,8 @@
 
 #include "app_ctl.h"
 
-#define CTL_TRACE_FIXED 22
-#define CTL_TRACE_PER_JOINT 5 /* q, qd, q_sp, qd_sp, tau */
+#define CTL_TRACE_FIXED 23
+#define CTL_TRACE_PER_JOINT 6 /* q, qd, q_sp, qd_sp, tau, tau_ext */
 
 typedef struct {
     int n; /* joints */

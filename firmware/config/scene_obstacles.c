@@ -1,5 +1,7 @@
 #include "scene_obstacles.h"
 
+#include <math.h>
+#include <stdbool.h>
 #include <string.h>
 
 #include <stdio.h>
@@ -73,6 +75,16 @@ static int handler(void *user, const char *section, const char *key, const char 
     if (strcmp(key, "mass_kg") == 0) {
         if (cfg_parse_double(value, &L->mass_kg[k]) != 0 || L->mass_kg[k] < 0) {
             cfg_error(L->err, section, key, "need a mass >= 0 (kg)");
+            return 0;
+        }
+        return 1;
+    }
+    if (strcmp(key, "contact_stiffness_n_m") == 0 || strcmp(key, "contact_damping_ns_m") == 0) {
+        /* the simulator's contact compliance (sim/scene.h): checked, not the controller's to know */
+        double v;
+        bool stiff = key[8] == 's';
+        if (cfg_parse_double(value, &v) != 0 || !(stiff ? v > 0 : v >= 0) || !isfinite(v)) {
+            cfg_error(L->err, section, key, stiff ? "need a stiffness > 0 (N/m)" : "need a damping >= 0 (N*s/m)");
             return 0;
         }
         return 1;

@@ -2,7 +2,8 @@
  * scene_obstacles - the static objects of a scene file (config/scenes/ files: [boxN], [cylinderN],
  * [sphereN] with mass_kg = 0) as the controller's known obstacles: what a scenario with
  * obstacles_known = true gives FCC/OA. Only those sections are read ([scene] and [debris] are the
- * simulator's and skipped); in them every key is checked as the simulator's loader checks it.
+ * simulator's and skipped); in them every key is checked as the simulator's loader checks it (the
+ * simulator's contact compliance, contact_stiffness_n_m and contact_damping_ns_m, is checked and not kept).
  */
 #ifndef ARM_SCENE_OBSTACLES_H
 #define ARM_SCENE_OBSTACLES_H

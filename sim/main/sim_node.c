@@ -135,6 +135,50 @@ int sim_fault_parse(sim_fault_t *f, const char *kv, double rate_hz, char *err, s
     return 0;
 }
 
+int sim_node_truth_alloc(sim_node_t *sn, size_t rows)
+{
+    sim_truth_series_t *ts = &sn->truth;
+    ts->n_joints = sn->m->n_joints;
+    ts->cols = 4 + 2 * ts->n_joints;
+    ts->n = 0;
+    ts->cap = rows;
+    ts->row = calloc(rows * (size_t)ts->cols, sizeof(double));
+    return ts->row != NULL ? 0 : -1;
+}
+
+int sim_node_truth_write(sim_node_t *sn, const char *path)
+{
+    sim_truth_series_t *ts = &sn->truth;
+    if (ts->row == NULL) {
+        return 0;
+    }
+    FILE *f = fopen(path, "w");
+    int rc = -1;
+    if (f != NULL) {
+        fprintf(f, "step,t_s,contact,contact_force_n");
+        for (int j = 0; j < ts->n_joints; j++) {
+            fprintf(f, ",tau_ext%d", j + 1);
+        }
+        for (int j = 0; j < ts->n_joints; j++) {
+            fprintf(f, ",q%d", j + 1);
+        }
+        fprintf(f, "\n");
+        for (size_t k = 0; k < ts->n; k++) {
+            const double *r = ts->row + k * (size_t)ts->cols;
+            fprintf(f, "%.0f,%.6f,%.0f,%.6g", r[0], r[1], r[2], r[3]);
+            for (int c = 4; c < ts->cols; c++) {
+                fprintf(f, ",%.9g", r[c]);
+            }
+            fprintf(f, "\n");
+        }
+        rc = fclose(f) == 0 ? 0 : -1;
+    }
+    free(ts->row);
+    ts->row = NULL;
+    ts->n = ts->cap = 0;
+    return rc;
+}
+
 int sim_node_init(sim_node_t *sn, can_if_t *c, char *err, size_t errlen)
 {
     sn->can = c;
@@ -323,7 +367,29 @@ static void step_world(sim_node_t *sn)
         pucks_joint_torques(&sn->pk, qd, jt);
     }
     sim_world_set_torque(sn->w, jt);
-    (void)sim_world_step(sn->w, sn->period_s);
+    /* the period's internal steps one by one: the contact force and the external torques of each
+     * (a contact's peak may last one internal step), for the report and the ground-truth series */
+    static sim_snapshot_t snap; /* large; one world per process */
+    const bool watch = sn->ot.n_obstacles > 0 || sn->scene != NULL || sn->truth.row != NULL;
+    const double dt = sn->scfg->dt_s;
+    long n_sub = dt > 0 ? lround(sn->period_s / dt) : 1;
+    bool touched = false;
+    double force_max = 0, tau_ext_sum[SIM_MAX_JOINTS] = {0};
+    if (n_sub < 1 || fabs((double)n_sub * dt - sn->period_s) > 1e-9) {
+        n_sub = 1; /* not a whole number of internal steps: sim_world_step refuses it as before */
+    }
+    for (long i = 0; i < n_sub; i++) {
+        (void)sim_world_step(sn->w, n_sub == 1 ? sn->period_s : dt);
+        if (watch) {
+            sim_world_snapshot(sn->w, &snap);
+            double f = obstacle_truth_contacts(&sn->ot, &snap);
+            touched |= f >= 0;
+            force_max = fmax(force_max, f);
+            for (int j = 0; j < n; j++) {
+                tau_ext_sum[j] += snap.tau_ext[j];
+            }
+        }
+    }
     sn->steps++;
     sn->t_us += (int64_t)llround(sn->period_s * 1e6);
     if (sn->steps == 1 && sn->fault.heartbeat_timeout_s > 0) {
@@ -364,10 +430,21 @@ static void step_world(sim_node_t *sn)
             sn->gt_limit_margin_min_rad = fmin(sn->gt_limit_margin_min_rad, mg);
         }
     }
-    if (sn->ot.n_obstacles > 0 || sn->scene != NULL) {
-        static sim_snapshot_t snap; /* large; one world per process */
-        sim_world_snapshot(sn->w, &snap);
-        obstacle_truth_step(&sn->ot, sn->m, q, &snap, sim_world_time(sn->w));
+    if (watch) {
+        obstacle_truth_step(&sn->ot, sn->m, q, touched, sim_world_time(sn->w));
+    }
+    sim_truth_series_t *ts = &sn->truth;
+    if (ts->row != NULL && ts->n < ts->cap) {
+        double *r = ts->row + ts->n * (size_t)ts->cols;
+        r[0] = (double)sn->steps;
+        r[1] = sim_world_time(sn->w);
+        r[2] = touched ? 1 : 0;
+        r[3] = touched ? force_max : 0;
+        for (int j = 0; j < ts->n_joints; j++) {
+            r[4 + j] = tau_ext_sum[j] / (double)n_sub;
+            r[4 + ts->n_joints + j] = q[j];
+        }
+        ts->n++;
     }
     /* bus time of the cycle just ended */
     double load = (double)bus_time_cycle_load_ppm(&sn->cyc) / 1e6;

@@ -57,6 +57,22 @@ typedef struct {
     uint32_t seed;
 } sim_fault_t;
 
+/*
+ * The per-period ground-truth series (sim_node_truth_alloc before the run, sim_node_truth_write
+ * after): one row per world period (a control period in lockstep), preallocated so the stepping
+ * never allocates. Columns: step (the period's number, 1 = the first), t_s (world time at its end),
+ * contact (1: a robot link touched a scene object in one of its internal steps), contact_force_n
+ * (the largest |Σ F| of those contacts on the robot over its internal steps, N), tau_ext1..n (the
+ * contacts' joint torques, sim_world_tau_ext, averaged over its internal steps, N·m), q1..n (the
+ * joint angles at its end, rad). In lockstep, step k's q is what the controller's cycle k + 1
+ * measures (the trace's row k + 1, counting its rows from 1).
+ */
+typedef struct {
+    double *row; /* NULL: no series */
+    size_t cap, n;
+    int n_joints, cols;
+} sim_truth_series_t;
+
 typedef struct sim_node {
     /* configuration (filled by the caller before sim_node_init) */
     const chain_model_t *m;
@@ -111,6 +127,7 @@ typedef struct sim_node {
 
     /* robot–obstacle ground truth (contacts, distances; sim/obstacle_truth.h) */
     obstacle_truth_t ot;
+    sim_truth_series_t truth;
 
     /* fault injection (configuration: fault, before sim_node_init; results for the report) */
     sim_fault_t fault;
@@ -135,6 +152,12 @@ typedef struct sim_node {
  * -1 with a message when the value is bad.
  */
 int sim_fault_parse(sim_fault_t *f, const char *kv, double rate_hz, char *err, size_t errlen);
+
+/** Preallocates the ground-truth series for rows periods (before sim_node_init). 0, or -1: out of memory. */
+int sim_node_truth_alloc(sim_node_t *sn, size_t rows);
+
+/** Writes the series as CSV to path and frees it (nothing to write: 0). 0, or -1 when path cannot be written. */
+int sim_node_truth_write(sim_node_t *sn, const char *path);
 
 /** Creates the world at q0 and the pucks on endpoint c. Returns 0 or -1 with a message. */
 int sim_node_init(sim_node_t *sn, can_if_t *c, char *err, size_t errlen);

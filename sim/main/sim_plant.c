@@ -1,5 +1,6 @@
 #include "sim_plant.h"
 
+#include <math.h>
 #include <pthread.h>
 #include <stdatomic.h>
 #include <stdio.h>
@@ -19,6 +20,7 @@ static struct {
     sim_node_t node;
     sim_config_t scfg;
     sim_scene_t scene;
+    const char *truth_trace; /* where close writes the per-period ground truth, NULL: none */
     int rt_priority;  /* > 0: SCHED_FIFO at this priority (the real robot's pucks do not wait for the OS) */
     int cpu;          /* >= 0: pinned to this CPU (realtime) */
     bool lockstep;
@@ -117,6 +119,15 @@ static int prepare(const ctl_plant_env_t *env, char *err, size_t errlen)
     if (env->scn != NULL) {
         set_segments(sn, env);
     }
+    P.truth_trace = env->truth_trace;
+    if (P.truth_trace != NULL) {
+        /* one row per period of the longest run, allocated before it starts (as the controller's trace) */
+        double rows = fmin(env->max_s > 0 ? env->max_s : 3600.0, 3600.0) * env->rate_hz + 16;
+        if (sim_node_truth_alloc(sn, (size_t)fmin(rows, 2e6)) != 0) {
+            snprintf(err, errlen, "cannot allocate the ground-truth series");
+            return -1;
+        }
+    }
     P.rt_priority = env->rt_priority;
     P.cpu = env->cpu;
     P.lockstep = env->lockstep;
@@ -197,6 +208,9 @@ static void write_json(FILE *f) { sim_node_write_json(&P.node, f); }
 static void close_plant(void)
 {
     stop();
+    if (P.truth_trace != NULL && sim_node_truth_write(&P.node, P.truth_trace) != 0) {
+        fprintf(stderr, "armhil: cannot write %s\n", P.truth_trace);
+    }
     if (P.inited) {
         sim_node_close(&P.node);
         P.inited = false;
