@@ -1328,6 +1328,7 @@ void app_metrics_write_json(const app_ctl_t *a, FILE *f)
     fprintf(f, "  \"goals_refused\": %llu,\n", (unsigned long long)m->goals_refused);
     fprintf(f, "  \"goals_cancelled\": %llu,\n", (unsigned long long)m->goals_cancelled);
     fprintf(f, "  \"stalled_cycles\": %llu,\n", (unsigned long long)m->stalls);
+    json_num(f, "observer_gain_1_s", a->p.observer_gain_1_s, true);
     json_num(f, "ext_torque_max_nm", m->ext_torque_max_nm, true);
     fprintf(f, "  \"ext_torque_max_joint\": %d,\n", m->ext_torque_max_joint);
     json_num(f, "ext_torque_line_max_nm", m->ext_torque_line_max_nm, true);

@@ -51,6 +51,13 @@ static void test_shipped_scenes_load(void **state)
     assert_int_equal(s.object[2].shape, SIM_SHAPE_CYLINDER);
     assert_near(s.object[2].size_m[1], 0.5, 1e-12);
     assert_near(s.ground_z_m, -0.346, 1e-12);
+    /* the pole's compliance (its comment derives it) */
+    assert_int_equal(sim_scene_load("config/scenes/wam7_pole.ini", &s, err, sizeof err), 0);
+    assert_int_equal(s.n_objects, 1);
+    assert_near(s.object[0].contact_stiffness_n_m, 3.2e5, 1e-6);
+    assert_near(s.object[0].contact_damping_ns_m, 340, 1e-9);
+    assert_int_equal(sim_scene_load("config/scenes/wam_table_obstacle.ini", &s, err, sizeof err), 0);
+    assert_near(s.object[2].contact_stiffness_n_m, 0, 0); /* none given: the sim config's ERP/CFM */
     assert_int_equal(sim_scene_load("config/scenes/hubo_debris.ini", &s, err, sizeof err), 0);
     assert_true(s.debris.enabled);
     assert_int_equal(s.debris.n_boxes, 30);
@@ -112,6 +119,12 @@ static void test_bad_scenes_refused(void **state)
         {"[scene]\nrobot = x.ini\n[box1]\nsize_m = 1, 1, 1\n", "[box1] xyz_m: missing"},
         {"[scene]\nground = true\n", "[scene] robot: missing"},
         {"[scene]\nrobot = x.ini\nthis is not ini\n", ":3: syntax error"},
+        {"[scene]\nrobot = x.ini\n[cylinder1]\nradius_m = 0.05\nlength_m = 1\nxyz_m = 0,0,0\ncontact_stiffness_n_m = 0\n",
+         ":7: [cylinder1] contact_stiffness_n_m: must be > 0"},
+        {"[scene]\nrobot = x.ini\n[box1]\nsize_m = 1, 1, 1\nxyz_m = 0,0,0\ncontact_damping_ns_m = -1\n",
+         ":6: [box1] contact_damping_ns_m: must be >= 0"},
+        {"[scene]\nrobot = x.ini\n[box1]\nsize_m = 1, 1, 1\nxyz_m = 0,0,0\ncontact_damping_ns_m = 10\n",
+         "[box1] contact_damping_ns_m: needs contact_stiffness_n_m"},
     };
     for (unsigned i = 0; i < sizeof cases / sizeof cases[0]; i++) {
         const char *p = write_tmp(cases[i].text);

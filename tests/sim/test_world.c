@@ -349,6 +349,83 @@ static void test_tool_pose_and_step_check(void **state)
     sim_world_destroy(w);
 }
 
+/* Depth (m) a 1 kg ball settles at on a static box, with internal step dt_s; k > 0: the box's contact spring
+ * (N/m) and damper (N*s/m), else the sim config's ERP/CFM. */
+static double ball_depth(double dt_s, double k, double c)
+{
+    chain_model_t m;
+    char err[512];
+    sim_config_t cfg;
+    ts_load_robot("wam7", &m);
+    if (sim_config_load("config/sim/wam7.ini", m.n_joints, &cfg, err, sizeof err) != 0) {
+        fail_msg("%s", err);
+    }
+    cfg.dt_s = dt_s;
+    sim_world_t *w = sim_world_create(&m, &cfg, err, sizeof err);
+    assert_non_null(w);
+    sim_object_t o;
+    memset(&o, 0, sizeof o);
+    o.shape = SIM_SHAPE_BOX; /* 2 m away from the arm's base */
+    o.size_m[0] = o.size_m[1] = o.size_m[2] = 0.2;
+    o.xyz_m[0] = 2.0;
+    o.contact_stiffness_n_m = k;
+    o.contact_damping_ns_m = c;
+    assert_int_equal(sim_world_add_object(w, &o), 0);
+    memset(&o, 0, sizeof o);
+    o.shape = SIM_SHAPE_SPHERE;
+    o.size_m[0] = 0.05;
+    o.xyz_m[0] = 2.0, o.xyz_m[2] = 0.1 + 0.05 + 0.002;
+    o.mass_kg = 1.0;
+    assert_int_equal(sim_world_add_object(w, &o), 1);
+    double G[SIM_MAX_JOINTS];
+    sim_world_gravity(w, G);
+    sim_world_set_torque(w, G); /* the arm holds still */
+    sim_snapshot_t *s = malloc(sizeof *s);
+    assert_non_null(s);
+    /* the ball sleeps once slower than 5 mm/s (world.c): the last step its contact carried it is the one at
+     * rest (in the step it falls asleep the contact joint has no feedback) */
+    double depth = -1, fz = 0;
+    for (int k_step = 0; k_step < 1000; k_step++) {
+        assert_int_equal(sim_world_step(w, dt_s), 0);
+        sim_world_snapshot(w, s);
+        double dk = -1, fk = 0;
+        for (int i = 0; i < s->n_contacts; i++) {
+            if (s->contact[i].a_kind == SIM_TOUCH_OBJECT && s->contact[i].b_kind == SIM_TOUCH_OBJECT) {
+                dk = fmax(dk, s->contact[i].depth_m);
+                fk += fabs(s->contact[i].force_n[2]);
+            }
+        }
+        if (dk >= 0 && fk > 0) {
+            depth = dk, fz = fk;
+        }
+    }
+    assert_near(fz, 9.81, 0.05 * 9.81); /* nearly at rest: the contact carries the ball */
+    free(s);
+    sim_world_destroy(w);
+    return depth;
+}
+
+/* An object's contact compliance is a spring-damper whatever the step: the ball rests at the depth where
+ * k times the depth beyond ODE's 0.5 mm surface layer carries its weight, at 1 ms and at 0.25 ms steps. The
+ * sim config's ERP/CFM (no compliance given) is a step-dependent spring, k = ERP / (h * CFM). */
+static void test_contact_compliance(void **state)
+{
+    (void)state;
+    const double layer = 0.0005, k = 2e3, c = 2 * sqrt(k * 1.0); /* critically damped for 1 kg */
+    for (int i = 0; i < 2; i++) {
+        double h = i == 0 ? 1e-3 : 2.5e-4;
+        double d = ball_depth(h, k, c);
+        print_message("compliant box, h = %.2g s: depth %.4f mm beyond the layer (m g / k = %.4f mm)\n", h,
+                      (d - layer) * 1e3, 9.81 / k * 1e3);
+        assert_near(d - layer, 9.81 / k, 0.05 * 9.81 / k);
+    }
+    /* without: ERP 0.2, CFM 1e-5 (config/sim/wam7.ini) are k = ERP / (h CFM) = 2e7 N/m at 1 ms and 8e7 N/m at
+     * 0.25 ms: rigid, the ball stays within the surface layer */
+    double d1 = ball_depth(1e-3, 0, 0) - layer, d4 = ball_depth(2.5e-4, 0, 0) - layer;
+    print_message("sim config's ERP/CFM: %.3g / %.3g mm beyond the layer at 1 / 0.25 ms\n", d1 * 1e3, d4 * 1e3);
+    assert_true(d1 < 5e-5 && d4 < 5e-5);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -360,6 +437,7 @@ int main(void)
         cmocka_unit_test(test_coulomb_friction_holds),
         cmocka_unit_test(test_contact_external_torque),
         cmocka_unit_test(test_joint_stop),
+        cmocka_unit_test(test_contact_compliance),
         cmocka_unit_test(test_lockstep_deterministic),
         cmocka_unit_test(test_tool_pose_and_step_check),
     };
