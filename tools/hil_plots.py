@@ -7,6 +7,9 @@ Figs. 6-11, into RUN_DIR/plots/:
   joint_velocities.png  joint velocities against their limits (from the scenario's robot)
   strategy.png          active strategy, largest blend weight and theta_pre over time
   singularity.png       manipulability, |det J_sq| and the singularity class over time
+  contact.png           (in-process runs whose ground truth, RUN_DIR/truth.csv, has a robot-obstacle
+                        contact) the contact force and, per joint 1-4, the momentum observer's tau_ext
+                        estimate against the simulator's tau_ext (truth row r - 1 is trace row r)
 """
 import configparser
 import csv
@@ -145,6 +148,28 @@ def main():
     fig.tight_layout()
     fig.savefig(os.path.join(out, "singularity.png"), dpi=90)
     plt.close(fig)
+
+    # contact: the observer against the ground truth
+    tpath = os.path.join(run, "truth.csv")
+    gt = list(csv.DictReader(open(tpath))) if os.path.exists(tpath) else []
+    if gt and "tau_ext1" in rows[0] and any(float(g["contact"]) > 0 for g in gt):
+        m = min(len(rows) - 1, len(gt))
+        tg = [t[r] for r in range(1, m + 1)]
+        fig, axs = plt.subplots(5, 1, figsize=(9, 9), sharex=True)
+        axs[0].plot(tg, [float(gt[r]["contact_force_n"]) for r in range(m)])
+        axs[0].set_ylabel("contact force [N]")
+        for j in range(min(4, n)):
+            axs[j + 1].plot(tg, [float(gt[r]["tau_ext%d" % (j + 1)]) for r in range(m)], label="ground truth")
+            axs[j + 1].plot(tg, [cols["tau_ext%d" % (j + 1)][r] for r in range(1, m + 1)], "--",
+                            label="observer")
+            axs[j + 1].set_ylabel("tau_ext%d [N m]" % (j + 1))
+        axs[1].legend(fontsize=7)
+        axs[-1].set_xlabel("t [s]")
+        fig.suptitle(title + ": contact force and external torques (momentum observer vs ground truth)",
+                     fontsize=9)
+        fig.tight_layout()
+        fig.savefig(os.path.join(out, "contact.png"), dpi=90)
+        plt.close(fig)
 
 
 if __name__ == "__main__":

@@ -124,7 +124,7 @@ static void test_help_lists_every_option(void **state)
     static const char *const names[] = {"--scenario", "--robot", "--controller", "--can", "--mode", "--rate",
                                         "--duration", "--lcm-url", "--no-lcm", "--summary", "--trace",
                                         "--trace-decimation", "--rt-priority", "--rt-cpu", "--plant-cpu",
-                                        "--rt-latency-qos", "--sim-config", "--fault", "--quiet", "--help"};
+                                        "--rt-latency-qos", "--sim-config", "--truth-trace", "--fault", "--quiet", "--help"};
     for (size_t i = 0; i < sizeof names / sizeof names[0]; i++) {
         char pat[64];
         snprintf(pat, sizeof pat, "\n  %s ", names[i]);

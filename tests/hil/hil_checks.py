@@ -13,6 +13,7 @@
           timing printed; RT_STRICT=1 (make rt-timing, 60 s) also requires 0 overruns
 Prints PASS:/FAIL: lines; exits 1 on any failure.
 """
+import csv
 import json
 import os
 import subprocess
@@ -215,6 +216,17 @@ def inproc():
           "contact %s ms, force max %.0f N, status %s, faults %s" %
           (cf["contact_duration_ms"], cf["contact_force_max_n"] or -1, cf["status"],
            [f["text"] for f in cf["faults"]][:1]))
+    # "force builds up until a fault" (issue 17): the theta_3-held run's largest force is the saturated push, held
+    # for >= 100 ms before the fault, not a one-step impact (the rigid contact's artefact: docs/sim.md)
+    with open(os.path.join(out, "wam7_elbow_contact-fixed", "truth.csv")) as fh:
+        tg = list(csv.DictReader(fh))
+    force = [float(r["contact_force_n"]) for r in tg]
+    period = float(tg[1]["t_s"]) - float(tg[0]["t_s"]) if len(tg) > 1 else 0
+    held = period * sum(1 for f in force if f >= 0.95 * max(force)) if force else 0
+    check("wam7_elbow_contact fixed: the force builds up to a held push (>= 95 % of its maximum for >= 100 ms) "
+          "and the run ends in a fault",
+          held >= 0.1 and cf["status"] == "fault",
+          "maximum %.1f N, held within 5 %% for %.0f ms, status %s" % (max(force or [0]), held * 1e3, cf["status"]))
     # issue 17: the ground-truth contact force of the same scene (the pole is a spring, config/scenes/wam7_pole.ini)
     check("wam7_elbow_contact: the hierarchy's largest contact force is at most half the fixed variant's",
           ch["contact_force_max_n"] is not None and (cf["contact_force_max_n"] or 0) > 0 and
@@ -224,7 +236,7 @@ def inproc():
            (ch["contact_force_max_n"] or 0) / (cf["contact_force_max_n"] or 1)))
     check("wam7_elbow_contact: tau_ext_hat and the simulator's tau_ext on one clock (joint angles agree), "
           "compared over the contact",
-          (ch["ext_torque_clock_q_err_rad"] or 1) <= 1e-3 and (ch["ext_torque_err_cycles"] or 0) > 0 and
+          (ch["ext_torque_clock_q_err_rad"] or 1) <= 5e-4 and (ch["ext_torque_err_cycles"] or 0) > 0 and
           ch["ext_torque_err_rms_nm"] is not None,
           "|q_trace - q_truth| max %.2g rad, %s contact cycles, RMS tau_ext_hat - tau_ext %.2f N*m (%.2f after "
           "each contact's first 50 ms)" %
@@ -232,7 +244,7 @@ def inproc():
            ch["ext_torque_err_rms_settled_nm"] or -1))
     # not met (docs/obstacles.md "Not met, and why"): printed, not counted
     print("NOTE: wam7_elbow_contact ext_torque_err_rms_nm %.2f N*m against issue 17's 0.5 (the observer's "
-          "1/K = 20 ms lag on a contact torque that changes by 10-18 N*m within 20-40 ms)" %
+          "1/K = 20 ms lag on a contact torque that changes by up to 15 N*m within 20 ms; docs/obstacles.md)" %
           (ch["ext_torque_err_rms_nm"] or -1))
     check("wam7_elbow_contact: ext_torque_free_max_nm <= 1.0 away from the contact",
           ch["ext_torque_free_max_nm"] is not None and ch["ext_torque_free_max_nm"] <= 1.0,
