@@ -44,12 +44,12 @@ int obstacle_truth_init(obstacle_truth_t *t, const chain_model_t *m, const sim_s
     return 0;
 }
 
-double obstacle_truth_contacts(obstacle_truth_t *t, const sim_snapshot_t *snap)
+double obstacle_truth_contacts(obstacle_truth_t *t, const sim_contact_t *c, int n)
 {
     double F[3] = {0, 0, 0};
     bool touch = false;
-    for (int c = 0; c < snap->n_contacts; c++) {
-        const sim_contact_t *k = &snap->contact[c];
+    for (int i = 0; i < n; i++) {
+        const sim_contact_t *k = &c[i];
         double sign = 0;
         if (k->a_kind == SIM_TOUCH_LINK && k->b_kind == SIM_TOUCH_OBJECT) {
             sign = 1; /* force_n is the force on a, the link */
@@ -58,8 +58,8 @@ double obstacle_truth_contacts(obstacle_truth_t *t, const sim_snapshot_t *snap)
         }
         if (sign != 0) {
             touch = true;
-            for (int i = 0; i < 3; i++) {
-                F[i] += sign * k->force_n[i];
+            for (int a = 0; a < 3; a++) {
+                F[a] += sign * k->force_n[a];
             }
         }
     }

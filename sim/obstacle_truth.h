@@ -44,12 +44,13 @@ int obstacle_truth_init(obstacle_truth_t *t, const chain_model_t *m, const sim_s
                         char *err, size_t errlen);
 
 /**
- * One internal world step (dt_s): the contacts between robot links and scene objects in snap. Returns
+ * One internal world step (dt_s): the contacts between robot links and scene objects among its n
+ * contacts c (sim_world_contacts). Returns
  * the magnitude of their total force on the robot (N), or -1 when no link touches an object; the run's
  * largest force (contact_force_max_n) is taken over these steps, so a short peak is not missed between
  * two control periods.
  */
-double obstacle_truth_contacts(obstacle_truth_t *t, const sim_snapshot_t *snap);
+double obstacle_truth_contacts(obstacle_truth_t *t, const sim_contact_t *c, int n);
 
 /**
  * One world period (the lockstep unit, after its internal steps went through obstacle_truth_contacts):

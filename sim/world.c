@@ -1061,6 +1061,12 @@ void sim_world_tau_measured(const sim_world_t *w, double *tau)
     }
 }
 
+int sim_world_contacts(const sim_world_t *w, const sim_contact_t **out)
+{
+    *out = w->contact;
+    return w->n_contacts;
+}
+
 void sim_world_tau_ext(const sim_world_t *w, double *tau)
 {
     for (int a = 0; a < w->n; a++) {

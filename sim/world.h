@@ -147,6 +147,12 @@ void sim_world_tau_measured(const sim_world_t *w, double *tau);
  */
 void sim_world_tau_ext(const sim_world_t *w, double *tau);
 
+/**
+ * The contacts of the last internal step, without copying them (a snapshot copies every pose too):
+ * *out points into the world, valid until the next step. Returns their count.
+ */
+int sim_world_contacts(const sim_world_t *w, const sim_contact_t **out);
+
 /** Fills the ground-truth snapshot of the current instant. */
 void sim_world_snapshot(const sim_world_t *w, sim_snapshot_t *s);
 

@@ -369,7 +369,6 @@ static void step_world(sim_node_t *sn)
     sim_world_set_torque(sn->w, jt);
     /* the period's internal steps one by one: the contact force and the external torques of each
      * (a contact's peak may last one internal step), for the report and the ground-truth series */
-    static sim_snapshot_t snap; /* large; one world per process */
     const bool watch = sn->ot.n_obstacles > 0 || sn->scene != NULL || sn->truth.row != NULL;
     const double dt = sn->scfg->dt_s;
     long n_sub = dt > 0 ? lround(sn->period_s / dt) : 1;
@@ -381,12 +380,17 @@ static void step_world(sim_node_t *sn)
     for (long i = 0; i < n_sub; i++) {
         (void)sim_world_step(sn->w, n_sub == 1 ? sn->period_s : dt);
         if (watch) {
-            sim_world_snapshot(sn->w, &snap);
-            double f = obstacle_truth_contacts(&sn->ot, &snap);
+            const sim_contact_t *ct;
+            int nc = sim_world_contacts(sn->w, &ct);
+            double f = obstacle_truth_contacts(&sn->ot, ct, nc);
             touched |= f >= 0;
             force_max = fmax(force_max, f);
+        }
+        if (sn->truth.row != NULL) {
+            double te[SIM_MAX_JOINTS];
+            sim_world_tau_ext(sn->w, te);
             for (int j = 0; j < n; j++) {
-                tau_ext_sum[j] += snap.tau_ext[j];
+                tau_ext_sum[j] += te[j];
             }
         }
     }
