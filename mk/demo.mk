@@ -3,6 +3,9 @@
 # elsewhere) in one VM boot, and print a summary table and where the plots are.
 #   lau_wai_line      0.5 m/s, closed loop (Lau & Wai 2002 Figs. 6-8)
 #   lau_wai_policies  Policy 1 / Policy 2 with the fuzzy transition (Figs. 10-11)
+#   lau_wai_hierarchies  the same line under the rule-based and the geometric hierarchy (and the
+#                     geometric one with a crisp border) side by side in one report (Lau & Wai §3;
+#                     in-process CAN, lockstep; tools/hil_compare.py)
 #   hubo_debris       Jeong & Lee 2022: the humanoid's debris reaches, arm only vs pelvis
 #                     optimisation, short (2 piles x 4 targets), armctl and the ODE robot
 #                     (arm and pelvis pucks) on the in-process CAN bus (lockstep; the full
@@ -18,6 +21,8 @@ demo: deps $(HIL_BINS) $(BUILD)/bin/lcmlog2csv $(BUILD)/bin/hubo_reach
 	BUILD=$(BUILD) tools/hil --out $(BUILD)/demo \
 		--set telemetry.joint_state_decimation=5 --set telemetry.ground_truth_decimation=25 \
 		config/scenarios/lau_wai_line.ini:fast_closed config/scenarios/lau_wai_policies.ini
+	@echo "demo: lau_wai_hierarchies: the rule-based against the geometric hierarchy on lau_wai_policies' line (in-process CAN) ..."
+	BUILD=$(BUILD) tools/hil --transport inproc --out $(BUILD)/demo/lau_wai_hierarchies config/scenarios/lau_wai_hierarchies.ini
 	@echo "demo: FCC/OA and the escapable singularity on the 7-DOF WAM (in-process CAN, lockstep) ..."
 	BUILD=$(BUILD) tools/hil --transport inproc --out $(BUILD)/demo/wam7 \
 		config/scenarios/wam7_obstacle_line.ini:hierarchy config/scenarios/wam7_obstacle_line.ini:fixed \
@@ -29,7 +34,7 @@ demo: deps $(HIL_BINS) $(BUILD)/bin/lcmlog2csv $(BUILD)/bin/hubo_reach
 	@mkdir -p $(BUILD)/demo/hubo_debris_kinematic
 	@$(BUILD)/bin/hubo_reach --targets 100 --seed 1 --out $(BUILD)/demo/hubo_debris_kinematic
 	@$(HUM_PYTHON) tools/hubo_reach/plot_reach.py $(BUILD)/demo/hubo_debris_kinematic $(BUILD)/demo/hubo_debris_kinematic/hubo_reach.png
-	@echo "demo: reports and plots in $(BUILD)/demo/*/ (report.json, plots/*.png, lcm_plots/*.png, run.lcmlog; hubo_debris/report.json + plots/hubo_debris.png; hubo_debris_kinematic/summary.json, hubo_reach.png)"
+	@echo "demo: reports and plots in $(BUILD)/demo/*/ (report.json, plots/*.png, lcm_plots/*.png, run.lcmlog; lau_wai_hierarchies/report.json + plots/lau_wai_hierarchies.png; hubo_debris/report.json + plots/hubo_debris.png; hubo_debris_kinematic/summary.json, hubo_reach.png)"
 
 # make hubo-debris: the full experiment (10 piles x 10 targets = 100 seeded reaches, each with the pelvis
 # fixed and with the pelvis optimisation) over the in-process CAN bus, 138 s here one run at a time;

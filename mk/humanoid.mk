@@ -72,6 +72,8 @@ hubo-debris-singular: $(HIL_BINS) $(BUILD)/bin/hubo_reach
 
 docs-figures: $(HIL_BINS) $(BUILD)/bin/hubo_reach
 	BUILD=$(BUILD) tools/hil --transport inproc --no-plots --out $(BUILD)/docs-figures/hil $(DOCS_FIG_HIL)
+	BUILD=$(BUILD) tools/hil --transport inproc --out $(BUILD)/docs-figures/lau_wai_hierarchies \
+		config/scenarios/lau_wai_hierarchies.ini
 	BUILD=$(BUILD) tools/hil config/scenarios/hubo_debris_singular.ini --transport inproc \
 		--out $(BUILD)/docs-figures/hubo_debris_singular $(HUM_HIL_SET)
 	BUILD=$(BUILD) tools/hil config/scenarios/hubo_debris_singular.ini:react --transport inproc \

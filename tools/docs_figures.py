@@ -21,6 +21,8 @@ Blocks:
   hubo_debris_singular  docs/humanoid.md: the singularity experiment (outcomes, rates, near-singular cycles)
   hubo_debris_singular_react  docs/humanoid.md: the same, variant react (DIR/docs-figures/hubo_debris_singular_react)
   hubo_debris           docs/humanoid.md: the reach-extension comparison (outcomes, second attempts)
+  lau_wai_hierarchies   docs/hil.md: the rule-based against the geometric hierarchy, and the crisp border
+                        (DIR/docs-figures/lau_wai_hierarchies/report.json, tools/hil_compare.py)
 """
 import argparse
 import json
@@ -125,7 +127,39 @@ def debris_reach(build):
     return "\n".join(lines)
 
 
-BLOCKS = {"hil_runs": ("docs/hil.md", hil_runs), "hubo_debris_singular": ("docs/humanoid.md", debris_singular),
+def hierarchies(build):
+    r = load(os.path.join(build, "docs-figures", "lau_wai_hierarchies", "report.json"))
+    if r is None:
+        return None
+    lines = ["| arm | status | path rms / max (mm) | max q̇/q̇max | strategy share | U mean (J) | T mean / max (J) | "
+             "actuator work (J) | θ3 travel (rad) | look-ahead kinematics passes per cycle | cycles in the band | "
+             "max abs(Δq̇) in the band (rad/s) | max abs(Δ²q̇) in the band (rad/s) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for arm in r["arms"]:
+        a = r[arm]
+        share = sorted((a.get("strategy_share") or {}).items(), key=lambda kv: -kv[1])
+        sh = ", ".join("%s %.0f %%" % (k, 100 * v) for k, v in share if v >= 0.01) or "–"
+        lines.append("| %s | %s | %s / %s | %s | %s | %s | %s / %s | %s | %s | %s | %s | %s | %s |" % (
+            arm, a.get("status"), f(a.get("path_rms_mm"), "%.3f"), f(a.get("path_max_mm"), "%.3f"),
+            f(a.get("max_joint_velocity_ratio"), "%.2f"), sh, f(a.get("potential_energy_mean_j"), "%.2f"),
+            f(a.get("kinetic_energy_mean_j"), "%.4f"), f(a.get("kinetic_energy_max_j"), "%.3f"),
+            f(a.get("actuator_work_j"), "%.2f"), f(a.get("theta3_travel_rad"), "%.2f"),
+            f(a.get("hierarchy_kinematics_passes_per_cycle"), "%.2f"), a.get("border_band_cycles", "–"),
+            f(a.get("border_velocity_jump_rad_s"), "%.4f"), f(a.get("border_jerk_rad_s"), "%.2e")))
+    c = r.get("comparison", {})
+    d = c.get("rule_minus_geometric", {})
+    q = c.get("rule_over_geometric", {})
+    lines.append("")
+    lines.append("Rule − geometric: U mean %s J, T mean ×%s, actuator work ×%s, path rms %s mm; fuzzy / crisp "
+                 "border: max abs(Δ²q̇) ×%s, max abs(Δq̇) ×%s." % (
+                     f(d.get("potential_energy_mean_j"), "%+.2f"), f(q.get("kinetic_energy_mean_j"), "%.2f"),
+                     f(q.get("actuator_work_j"), "%.2f"), f(d.get("path_rms_mm"), "%+.3f"),
+                     f(c.get("fuzzy_over_crisp_border_jerk"), "%.2f"),
+                     f(c.get("fuzzy_over_crisp_border_velocity_jump"), "%.2f")))
+    return "\n".join(lines)
+
+
+BLOCKS = {"hil_runs": ("docs/hil.md", hil_runs), "lau_wai_hierarchies": ("docs/hil.md", hierarchies), "hubo_debris_singular": ("docs/humanoid.md", debris_singular),
           "hubo_debris_singular_react": ("docs/humanoid.md",
                                          lambda b: debris_singular(b, "hubo_debris_singular_react")),
           "hubo_debris": ("docs/humanoid.md", debris_reach)}

@@ -852,7 +852,24 @@ static void goal_done(app_ctl_t *a)
     admit_next(a);
 }
 
-static void update_metrics(app_ctl_t *a, bool active)
+/* The arm's kinetic energy T = ½Σ m_i|v_ci|² + ½Σ I_rotor,i q̇_i² (J) at the joint rates qd (IEO's T:
+ * link-COM translation and the reflected rotor inertias, strategy/ieo.c). */
+static double kinetic_energy(const chain_model_t *m, const kin_state_t *ks, const real_t *qd)
+{
+    vec3_t w[CHAIN_MAX_JOINTS + 1];
+    vec3_t vo[CHAIN_MAX_JOINTS + 1];
+    kinematics_link_velocities(ks, qd, w, vo);
+    double t = 0;
+    for (int i = 1; i <= m->n_joints; i++) {
+        vec3_t r = vec3_sub(dynamics_link_com(m, ks, i), ks->frame[i].p);
+        vec3_t v = vec3_add(vo[i], vec3_cross(w[i], r));
+        t += r_to_double(m->joint[i - 1].mass_kg) * r_to_double(vec3_dot(v, v)) +
+             r_to_double(m->joint[i - 1].rotor_inertia_kgm2) * r_to_double(qd[i - 1]) * r_to_double(qd[i - 1]);
+    }
+    return 0.5 * t;
+}
+
+static void update_metrics(app_ctl_t *a, bool active, const kin_state_t *ks)
 {
     app_metrics_t *mt = &a->met;
     mt->cycles++;
@@ -908,6 +925,15 @@ static void update_metrics(app_ctl_t *a, bool active)
     }
     const redundancy_telemetry_t *tm = &a->tm;
     mt->line_cycles++;
+    if (ks != NULL) {
+        double ke = kinetic_energy(a->m, ks, a->qd);
+        mt->potential_energy_sum_j += r_to_double(dynamics_potential_energy(a->m, ks));
+        mt->kinetic_energy_sum_j += ke;
+        mt->kinetic_energy_max_j = fmax(mt->kinetic_energy_max_j, ke);
+        mt->energy_cycles++;
+    }
+    mt->hier_solves_sum += (uint64_t)(tm->hier.solves > 0 ? tm->hier.solves : 0);
+    mt->hier_kin_passes_sum += (uint64_t)(tm->hier.kinematics_passes > 0 ? tm->hier.kinematics_passes : 0);
     mt->path_sq_sum_m2 += a->path_err_m * a->path_err_m;
     mt->path_max_m = fmax(mt->path_max_m, a->path_err_m);
     mt->track_max_m = fmax(mt->track_max_m, a->track_err_m);
@@ -1263,7 +1289,7 @@ void app_ctl_cycle(app_ctl_t *a, const real_t *q_meas, bool link_ok, app_cycle_o
         memset(a->qd_sp, 0, sizeof a->qd_sp);
     }
     cycle_servo(a, kin_ok, out);
-    update_metrics(a, active_line && !a->settling);
+    update_metrics(a, active_line && !a->settling, kin_ok ? &a->ks : NULL);
 }
 
 static void json_num(FILE *f, const char *key, double v, bool comma)
@@ -1321,6 +1347,13 @@ void app_metrics_write_json(const app_ctl_t *a, FILE *f)
     json_num(f, "velocity_jump_max_rad_s", m->velocity_jump_max_rad_s, true);
     json_num(f, "velocity_jump_border_rad_s", m->velocity_jump_border_rad_s, true);
     fprintf(f, "  \"border_cycles\": %llu,\n", (unsigned long long)m->border_cycles);
+    double ec = m->energy_cycles ? (double)m->energy_cycles : NAN;
+    json_num(f, "potential_energy_mean_j", m->potential_energy_sum_j / ec, true);
+    json_num(f, "kinetic_energy_mean_j", m->kinetic_energy_sum_j / ec, true);
+    json_num(f, "kinetic_energy_max_j", m->kinetic_energy_max_j, true);
+    double lc = m->line_cycles ? (double)m->line_cycles : NAN;
+    json_num(f, "hierarchy_solves_per_cycle", (double)m->hier_solves_sum / lc, true);
+    json_num(f, "hierarchy_kinematics_passes_per_cycle", (double)m->hier_kin_passes_sum / lc, true);
     double bound = 0;
     for (int i = 0; i < a->n; i++) {
         bound = fmax(bound, r_to_double(a->p.rp.limit_accel_frac) * r_to_double(a->m->joint[i].qdd_max_rad_s2) *

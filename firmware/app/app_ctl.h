@@ -173,6 +173,15 @@ typedef struct {
     double velocity_jump_max_rad_s;  /* max over cycles and joints of |q̇_cmd(k) − q̇_cmd(k−1)| */
     double velocity_jump_border_rad_s; /* the same, only cycles inside a fuzzy band (blended weights) */
     uint64_t border_cycles;
+    /* the arm's internal energies while a line runs (Lau & Wai §3 IEO's terms, from the measured q, q̇):
+     * U = −Σ m_i gᵀc_i and T = ½Σ m_i|v_ci|² + ½Σ I_rotor,i q̇_i² (J), summed over the line cycles */
+    double potential_energy_sum_j;
+    double kinetic_energy_sum_j;
+    double kinetic_energy_max_j;
+    uint64_t energy_cycles;
+    /* the hierarchy's work per line cycle (hierarchy_result_t): rates evaluated, kinematics passes */
+    uint64_t hier_solves_sum;
+    uint64_t hier_kin_passes_sum;
     uint64_t goals_done, goals_refused, goals_aborted;
     uint64_t goals_cancelled;        /* queued goals dropped by a hold or a joint move */
     uint32_t admission_ik_iterations_last; /* work of the last admission (IK iterations, goal_admission.h) */

@@ -133,6 +133,7 @@ def inproc():
           (po["velocity_jump_border_rad_s"], po["velocity_jump_bound_rad_s"]))
     check("lau_wai_policies within limits", po["max_joint_velocity_ratio"] <= 1 and po["min_joint_limit_margin_rad"] > 0,
           "velocity %.3f, margin %.3f rad" % (po["max_joint_velocity_ratio"], po["min_joint_limit_margin_rad"]))
+    hierarchies(out + "-hierarchies")
     fx = rep(out, "wam7_square_singular_approach-fixed")
     hi = rep(out, "wam7_square_singular_approach-hierarchy")
     blow = (fx["max_unscaled_velocity_ratio"] or 0) > 3.0 or any(f["name"] == "solver" for f in fx["faults"])
@@ -215,6 +216,49 @@ def inproc():
           "contact %s ms, force max %.0f N, status %s, faults %s" %
           (cf["contact_duration_ms"], cf["contact_force_max_n"] or -1, cf["status"],
            [f["text"] for f in cf["faults"]][:1]))
+
+
+def hierarchies(out):
+    """lau_wai_hierarchies (tools/hil_compare.py): lau_wai_policies' line under the geometric hierarchy,
+    the rule-based one and the geometric one with a crisp border, in one report. Bounds from the
+    measured figures (docs/hil.md, 'Rule-based against geometric') with margin."""
+    hil(out, ["config/scenarios/lau_wai_hierarchies.ini"], ["--transport", "inproc", "--no-plots"])
+    r = rep(out, "")
+    g, ru, c = r["geometric"], r["rule"], r["geometric_crisp"]
+    check("lau_wai_hierarchies: all three arms complete the line without a fault",
+          r["status"] == "completed" and all(a["goals_done"] == 1 and a["faults"] == 0 for a in (g, ru, c)),
+          "status %s, faults %s" % (r["status"], [a["faults"] for a in (g, ru, c)]))
+    # Lau & Wai §3: "the rule-based system will give a better-optimized performance than the geometrical
+    # constraints approach": the rule-based arm's free tier (IEO) lowers the internal energies it optimises.
+    # Measured: U mean 46.55 vs 49.87 J (-3.3 J), T mean 0.0132 vs 0.0313 J (0.42x)
+    check("lau_wai_hierarchies: the rule-based hierarchy optimises better (U mean >= 1.5 J lower, T mean <= 0.6x)",
+          ru["potential_energy_mean_j"] <= g["potential_energy_mean_j"] - 1.5 and
+          ru["kinetic_energy_mean_j"] <= 0.6 * g["kinetic_energy_mean_j"],
+          "potential energy mean %.3f vs %.3f J, kinetic %.5f vs %.5f J, path rms %.4f vs %.4f mm" %
+          (ru["potential_energy_mean_j"], g["potential_energy_mean_j"], ru["kinetic_energy_mean_j"],
+           g["kinetic_energy_mean_j"], ru["path_rms_mm"], g["path_rms_mm"]))
+    # "... the most direct approach and required the least computation loading": no look-ahead kinematics
+    # for the geometric policies, about one pass per cycle for IEO's look-ahead potential energy
+    check("lau_wai_hierarchies: the geometric hierarchy computes less (0 look-ahead kinematics passes per cycle, "
+          "the rule-based >= 0.9)",
+          g["hierarchy_kinematics_passes_per_cycle"] == 0 and ru["hierarchy_kinematics_passes_per_cycle"] >= 0.9,
+          "kinematics passes per cycle %.3f vs %.3f, rates evaluated %.1f vs %.1f" %
+          (g["hierarchy_kinematics_passes_per_cycle"], ru["hierarchy_kinematics_passes_per_cycle"],
+           g["hierarchy_solves_per_cycle"], ru["hierarchy_solves_per_cycle"]))
+    # issue 19: the fuzzy band against a crisp border over the same cycles (the tool within half a band of the
+    # border). The first difference of the rates is the window's a*dt in both (the clamp), so the check is on
+    # the second one: the crisp switch steps the fixed joint's slope from 0 to a*dt in one cycle, the blend
+    # ramps it. Measured 1.14e-3 vs 8.41e-3 rad/s per cycle^2 (0.14x); a broken blend gives 1x
+    a_dt = 0.5 * 8.0 * 0.002  # fixed_accel_frac 0.5 (default.ini) x joint 3's qdd_max 8 rad/s^2 (wam4.ini) x 2 ms
+    check("lau_wai_hierarchies: the fuzzy border switches smoother than a crisp one (border jerk <= 0.4x crisp, "
+          "crisp >= 0.95 a*dt)",
+          g["border_band_cycles"] > 200 and c["border_band_cycles"] > 200 and
+          c["border_jerk_rad_s"] >= 0.95 * a_dt and g["border_jerk_rad_s"] <= 0.4 * c["border_jerk_rad_s"],
+          "max |second difference of qdot_sp| in the band %.3e vs %.3e rad/s per cycle (%.2fx), a*dt %.3e, "
+          "first difference %.4f vs %.4f, %d / %d cycles in the band" %
+          (g["border_jerk_rad_s"], c["border_jerk_rad_s"], r["comparison"]["fuzzy_over_crisp_border_jerk"], a_dt,
+           g["border_velocity_jump_rad_s"], c["border_velocity_jump_rad_s"], g["border_band_cycles"],
+           c["border_band_cycles"]))
 
 
 def hubo():
