@@ -6,7 +6,8 @@
           then the same fast run in-process, which must give the identical report (lockstep is
           deterministic, so the in-process runs below stand for the vcan ones)
   inproc  lockstep, in-process CAN (native, fast): lau_wai_line full line closed loop at 0.5 m/s
-          and open loop, 9.186e-3 m/s on 3 cm, lau_wai_policies, wam7_square_singular_approach fixed vs
+          and open loop, 9.186e-3 m/s on 3 cm, lau_wai_policies, lau_wai_hierarchies (rule-based vs geometric
+          hierarchy, fuzzy vs crisp border), wam7_square_singular_approach fixed vs
           hierarchy, wam7_escapable_wrist fixed vs hierarchy
   rt      real-time mode natively (in-process CAN, simulated robot in a second thread): 500 Hz and
           1 kHz for RT_SECONDS (default 5) s each: ran the whole time, no fault, still under torque,
@@ -127,7 +128,8 @@ def inproc():
     check("lau_wai_policies completes under both policies", po["status"] == "completed" and
           share.get("hold", 0) > 0.1 and share.get("explicit", 0) > 0.1, "strategy share %s" % share)
     check("lau_wai_policies crosses the fuzzy band", (po["border_cycles"] or 0) > 20, "%s cycles" % po["border_cycles"])
-    check("lau_wai_policies no joint-velocity jump in the band",
+    # the rate window clamps this for a crisp border too (issue 19): lau_wai_hierarchies below tells fuzzy from crisp
+    check("lau_wai_policies no joint-velocity jump in the band beyond the acceleration bound",
           po["velocity_jump_border_rad_s"] <= po["velocity_jump_bound_rad_s"] + 1e-9,
           "largest change of a commanded rate in one cycle %.4f rad/s, bound (accel limit x period) %.4f" %
           (po["velocity_jump_border_rad_s"], po["velocity_jump_bound_rad_s"]))
