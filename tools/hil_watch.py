@@ -3,14 +3,15 @@ network namespace that tools/hil starts with tools/netns-run:
 
   Xvfb (only when there is no $DISPLAY) -> lcm-logger -> lcm-spy (tools/spy --table: SpyProbe
   writes lcm-spy's channel table to spy_table.tsv) -> armctl against the in-process simulated robot
-  with LCM on -> a pacer -> the session (an interactive shell, a --watch-cmd command or a stdin
+  with LCM on, paced by its own loop (--pace) -> the session (an interactive shell, a --watch-cmd command or a stdin
   script) where armcmd reaches the running controller -> screenshot (Xvfb) -> SIGINT to armctl
   (it writes its summary) -> everything stopped.
 
-Pacing: in lockstep the in-process robot answers at once, so the run goes as fast as the CPU lets
-it; the pacer reads the controller's ARM_JOINT_STATE timestamps (simulated time) off the LCM bus
-and holds armctl with SIGSTOP/SIGCONT whenever simulated time runs ahead of speed x wall time. The
-numbers are those of any lockstep run (the CAN traffic is the clock). --mode realtime instead runs
+Pacing: in lockstep the in-process robot answers at once, so the run would go as fast as the CPU
+lets it; armctl --pace SPEED starts cycle n no sooner than n x period / SPEED after the first (its
+own loop: an outside pacer that read ARM_JOINT_STATE off the bus went blind whenever a loaded host
+dropped telemetry, and the run raced ahead). A monitor here records the lag and lead seen on the
+bus. The numbers are those of any lockstep run (the CAN traffic is the clock). --mode realtime instead runs
 armctl's own real-time loop (speed 1 only).
 
 Also here: the LCM datagram reader (udpm, short messages) that the pacer and `tools/hil
@@ -115,27 +116,19 @@ def traj_wait(url, goal_id, timeout_s, until="done", progress=0.0, out=sys.stdou
 
 # ---- the pacer ------------------------------------------------------------------------
 
-class Pacer(threading.Thread):
-    """Holds pid (SIGSTOP/SIGCONT) so that the simulated time of its ARM_JOINT_STATE messages
-    stays within `slack_s` of speed x wall time. Counts how long it held the process and the
-    largest lag behind the wall clock (the CPU could not keep up)."""
+class PaceMonitor(threading.Thread):
+    """Watches the simulated time of armctl's ARM_JOINT_STATE messages against speed x wall time
+    (armctl --pace does the pacing, in its own loop): the largest lag behind and lead ahead of the
+    wall clock, as seen on the bus."""
 
-    def __init__(self, url, pid, speed, slack_s=0.01, max_hold_s=0.2):
+    def __init__(self, url, speed):
         super().__init__(daemon=True)
         self.sock = lcm_socket(url, timeout=0.05)
-        self.pid, self.speed, self.slack, self.max_hold = pid, speed, slack_s, max_hold_s
+        self.speed = speed
         self.stop = threading.Event()
-        self.held_s = 0.0
         self.max_lag_s = 0.0
+        self.max_lead_s = 0.0
         self.sim_s = 0.0
-        self.lock = threading.Lock()
-
-    def _signal(self, sig):
-        try:
-            os.kill(self.pid, sig)
-            return True
-        except ProcessLookupError:
-            return False
 
     def run(self):
         u0 = w0 = None
@@ -152,19 +145,10 @@ class Pacer(threading.Thread):
             self.sim_s = (u - u0) / 1e6
             ahead = self.sim_s / self.speed - (now - w0)
             self.max_lag_s = max(self.max_lag_s, -ahead)
-            if ahead > self.slack:
-                with self.lock:
-                    if self.stop.is_set() or not self._signal(signal.SIGSTOP):
-                        return
-                    hold = min(ahead, self.max_hold)
-                    time.sleep(hold)
-                    self.held_s += hold
-                    self._signal(signal.SIGCONT)
+            self.max_lead_s = max(self.max_lead_s, ahead)
 
     def finish(self):
         self.stop.set()
-        with self.lock:
-            self._signal(signal.SIGCONT)
 
 
 # ---- the session -------------------------------------------------------------------------
@@ -296,11 +280,13 @@ def session(run_dir, scen, ctl_cmd, build, url, opts):
                 return res
         time.sleep(0.3)  # the logger subscribes before the first status
         mode = opts["mode"] or "lockstep"
+        pace = ["--pace", "%g" % opts["speed"]] if mode == "lockstep" else []
         ctl = start("armctl", ctl_cmd + ["--scenario", scen, "--can", "inproc", "--lcm-url", url, "--mode", mode,
                                          "--summary", os.path.join(run_dir, "ctl.json"),
-                                         "--trace", os.path.join(run_dir, "trace.csv"), "--trace-decimation", "1"])
+                                         "--trace", os.path.join(run_dir, "trace.csv"), "--trace-decimation", "1"]
+                    + pace)
         if mode == "lockstep":
-            pacer = Pacer(url, ctl.pid, opts["speed"])
+            pacer = PaceMonitor(url, opts["speed"])
             pacer.start()
         # the prompt comes once the scenario's own goals are done and the arm holds (armctl.log)
         alog = os.path.join(run_dir, "armctl.log")
@@ -361,7 +347,7 @@ def session(run_dir, scen, ctl_cmd, build, url, opts):
                     log.write("watch: screenshot failed: %s\n" % r.stderr.strip())
         if pacer:
             pacer.finish()
-            res["paced_hold_s"] = round(pacer.held_s, 3)
+            res["paced_max_lead_s"] = round(pacer.max_lead_s, 3)
             res["paced_max_lag_s"] = round(pacer.max_lag_s, 3)
         ctl.send_signal(signal.SIGINT)
         try:

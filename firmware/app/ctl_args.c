@@ -26,6 +26,7 @@ static const opt_t opts[] = {
     {"--mode", "MODE", OPT_STR, F(mode), 0, 0, "lockstep (the CAN traffic is the clock) or realtime"},
     {"--rate", "HZ", OPT_DOUBLE, F(rate_hz), 1, 10000, "control rate in Hz, 1..10000 (default the scenario's)"},
     {"--duration", "S", OPT_DOUBLE, F(duration_s), 0, 1e7, "stop after S seconds of control time (0: the scenario's timeout)"},
+    {"--pace", "X", OPT_DOUBLE, F(pace), 0, 1000, "lockstep: at most X control seconds per wall second, e.g. 1 to watch live (0: unpaced)"},
     {"--lcm-url", "URL", OPT_STR, F(lcm_url), 0, 0, "LCM URL for goals, commands and telemetry"},
     {"--no-lcm", "", OPT_FLAG, F(no_lcm), 0, 0, "run without LCM"},
     {"--summary", "FILE", OPT_STR, F(summary), 0, 0, "write the run report (JSON) to FILE at exit"},

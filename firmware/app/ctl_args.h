@@ -23,6 +23,7 @@ typedef struct {
     bool no_lcm;
     double rate_hz;      /* 0: the scenario's (or the bus file's) */
     double duration_s;   /* 0: the scenario's timeout (or unlimited) */
+    double pace;         /* lockstep: at most this many control seconds per wall second (0: as fast as it goes) */
     const char *summary;
     const char *trace;
     int trace_decim;     /* >= 1 */

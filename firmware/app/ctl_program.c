@@ -53,6 +53,10 @@ int ctl_program_configure(ctl_program_t *p, int argc, char **argv, const ctl_pla
     if (take_faults(p) != 0) {
         return 2;
     }
+    if (p->A.pace > 0 && !p->S.lockstep) {
+        fprintf(stderr, "armctl: --pace: only a lockstep run can be paced (a realtime run keeps the wall clock)\n");
+        return 2;
+    }
     ctl_setup_lockstep_timing(&p->S, p->C.cf.reply_timeout_s);
     p->can_name = p->A.can ? p->A.can : p->S.bus.interface;
     /* realtime: the controller and the in-process robot share the last CPU unless told otherwise
@@ -171,7 +175,15 @@ void ctl_program_run(ctl_program_t *p)
     k.next = rt_now_ns() + k.period_ns;
     c->on_sent = cycle_sent;
     c->on_sent_user = &k;
+    /* --pace: cycle n starts no sooner than n·period/pace after the first (in the loop itself, so
+     * the pace holds whatever reaches the outside: an observer pacing from telemetry goes blind when a
+     * loaded host drops messages) */
+    int64_t pace_t0 = rt_now_ns(), pace_n = 0;
+    double pace_ns = p->A.pace > 0 ? (double)k.period_ns / p->A.pace : 0.0;
     while (!g_stop) {
+        if (pace_ns > 0) {
+            rt_sleep_until_ns(pace_t0 + (int64_t)llround((double)pace_n++ * pace_ns));
+        }
         k.start = rt_now_ns();
         if (!lockstep) {
             rt_sleep_until_ns(k.next);

@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """tests/hil/watch_check.py - the live session (tools/hil --watch, issue 20), headless:
 
-  lau_wai_line --short runs paced in real time (lockstep + the pacer) with lcm-spy under Xvfb in
+  lau_wai_line --short runs paced in real time (lockstep + armctl --pace) with lcm-spy under Xvfb in
   the run's network namespace; the session (--watch-cmd) publishes a goal with armcmd and waits
   for it on ARM_TRAJ_STATUS (tools/hil --traj-wait). Checked: the goal was accepted (running) and
   completed (done) live, the same in the run's log, the controller counted 2 goals done (the
@@ -94,8 +94,8 @@ def main():
     lead = sim_lead(os.path.join(out, "run.lcmlog"))
     check("paced in real time: simulated time never more than 0.25 s ahead of the wall clock (from the log)",
           lead is not None and lead[0] <= 0.25 and lead[1] > 1.0,
-          "largest lead %.3f s over %.2f s of simulated time; the pacer held armctl %.3f s, max lag %.3f s" %
-          ((lead or (-1, -1))[0], (lead or (-1, -1))[1], w.get("paced_hold_s") or 0, w.get("paced_max_lag_s") or 0))
+          "largest lead %.3f s over %.2f s of simulated time; on the bus: max lead %.3f s, max lag %.3f s" %
+          ((lead or (-1, -1))[0], (lead or (-1, -1))[1], w.get("paced_max_lead_s") or 0, w.get("paced_max_lag_s") or 0))
 
 
 def sim_lead(log):
