@@ -100,6 +100,7 @@ void ctl_setup_lockstep_timing(ctl_setup_t *S, double reply_timeout_s)
         return;
     }
     bus_config_t *bus = &S->bus;
+    bus->lockstep = true; /* the torque handshake and the GET MODE's loss on the run's cycles (wam_bus.h) */
     bus->position_timeout_s = reply_timeout_s > 0 ? reply_timeout_s : 1.0;
     bus->position_retries = 0;
     bus->property_timeout_s = 0.2;

@@ -48,8 +48,9 @@ int ctl_setup_load(ctl_setup_t *S, const ctl_args_t *A, bool inproc, char *err, 
 
 /**
  * Lockstep bus timing (the simulator answers when it has stepped, however slowly: libbarrett's 1 s
- * position timeout, no retries, a 5 s heartbeat); reply_timeout_s > 0 replaces the 1 s. No-op in
- * real time.
+ * position timeout, no retries, a 5 s heartbeat); reply_timeout_s > 0 replaces the 1 s. And the bus's
+ * run clock (bus.lockstep): the torque-mode handshake's timeout and a lost GET MODE count control
+ * cycles, not wall time (wam_bus.h, "Clocks"). No-op in real time.
  */
 void ctl_setup_lockstep_timing(ctl_setup_t *S, double reply_timeout_s);
 

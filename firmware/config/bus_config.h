@@ -9,6 +9,7 @@
 #ifndef ARM_BUS_CONFIG_H
 #define ARM_BUS_CONFIG_H
 
+#include <stdbool.h>
 #include <stddef.h>
 #include <stdint.h>
 
@@ -49,6 +50,9 @@ typedef struct bus_config {
     int32_t vl1_q12, vl2_q12;    /* velocity warning / fault, m/s · 4096 */
     double heartbeat_timeout_s;  /* emulator: no GET P for this long while ACTIVE -> fault */
     double point_radius_m;       /* emulator: lever arm for the velocity estimate */
+    /* not a file key: set by armctl for a lockstep run (ctl_setup_lockstep_timing) */
+    bool lockstep;               /* the in-run timeouts of wam_bus count control cycles x period_s (the run's
+                                    own time), not the CAN endpoint's wall clock (wam_bus.h, "Clocks") */
     /* [puckN] */
     int n_pucks;
     bus_puck_cfg_t puck[BUS_MAX_PUCKS];

@@ -12,6 +12,16 @@
 
 static int64_t s_to_us(double s) { return (int64_t)(s * 1e6 + 0.5); }
 
+/* The run clock (wam_bus.h, "Clocks"), µs: in lockstep the cycles counted so far, whatever wall time
+ * they took; in real time the endpoint's clock. */
+static int64_t run_clock_us(const wam_bus_t *wb)
+{
+    if (wb->cfg->lockstep) {
+        return (int64_t)wb->stats.cycles * s_to_us(wb->cfg->period_s);
+    }
+    return can_now_us(wb->can);
+}
+
 const char *wam_bus_strerror(wam_bus_err_t e)
 {
     switch (e) {
@@ -628,13 +638,18 @@ wam_bus_err_t wam_bus_request_positions(wam_bus_t *wb)
      * a new GET MODE while the last one's replies are still on the way would make the count of frames
      * depend on when the host reads them, not on what the pucks said. */
     wam_torque_t *t = &wb->torque;
+    int64_t get_age = run_clock_us(wb) - t->t_get_us;
+    /* lockstep: the last GET MODE's replies are all read by the end of the next cycle's collect (the
+     * pucks answered it before that cycle's step, so before its position replies); a cycle earlier
+     * whether they are in yet depends on the host */
+    bool answered = t->replies >= wb->n && (!wb->cfg->lockstep || get_age >= 2 * s_to_us(wb->cfg->period_s));
     if (e == WAM_BUS_OK && t->state == WAM_TORQUE_PENDING &&
-        (t->replies >= wb->n || can_now_us(wb->can) - t->t_get_us >= s_to_us(wb->cfg->property_timeout_s)) &&
+        (answered || get_age >= s_to_us(wb->cfg->property_timeout_s)) &&
         puck_encode_get(&f, PUCK_GRP_WAM, puck_prop_code(PUCK_TABLE_MOTOR_175, PUCK_P_MODE)) == PUCK_OK &&
         send(wb, &f) == WAM_BUS_OK) {
         t->mode_gets++;
         t->replies = 0;
-        t->t_get_us = can_now_us(wb->can);
+        t->t_get_us = run_clock_us(wb);
     }
     return e;
 }
@@ -939,7 +954,7 @@ wam_bus_err_t wam_bus_pucks_mode(wam_bus_t *wb, int mode, double timeout_s, bool
         return e;
     }
     t->state = WAM_TORQUE_PENDING;
-    t->t_request_us = can_now_us(wb->can);
+    t->t_request_us = run_clock_us(wb);
     t->timeout_us = s_to_us(timeout_s);
     wam_bus_err_t e = wam_bus_set_property(wb, PUCK_GRP_WAM, PUCK_P_MODE, PUCK_MODE_TORQUE);
     /* the first GET MODE at once: the pucks answer in order, after the SET, before the next cycle */
@@ -949,7 +964,7 @@ wam_bus_err_t wam_bus_pucks_mode(wam_bus_t *wb, int mode, double timeout_s, bool
         e = send(wb, &f);
         t->mode_gets += e == WAM_BUS_OK ? 1u : 0u;
         t->replies = 0;
-        t->t_get_us = can_now_us(wb->can);
+        t->t_get_us = run_clock_us(wb);
     }
     return e;
 }
@@ -962,7 +977,7 @@ wam_torque_state_t wam_bus_torque(wam_bus_t *wb, char *text, size_t len)
         text = buf;
         len = sizeof buf;
     }
-    if (t->state == WAM_TORQUE_PENDING && can_now_us(wb->can) - t->t_request_us > t->timeout_us) {
+    if (t->state == WAM_TORQUE_PENDING && run_clock_us(wb) - t->t_request_us > t->timeout_us) {
         t->state = WAM_TORQUE_TIMEOUT;
     }
     int ok = 0, first = -1;

@@ -59,6 +59,19 @@
  * are decoded: an IDLE broadcast while ACTIVE makes wam_bus ask the module
  * its MODE and PEN (no waiting: the replies are taken in the cycle's
  * receive path), and wam_bus_safety gives the verdict with its cause.
+ *
+ * Clocks: start-up (enumeration, safety module, wake, zeroing, wait_active)
+ * and the per-cycle wait for position replies run on the CAN endpoint's clock
+ * (can_now_us: CLOCK_MONOTONIC on SocketCAN and in-process). The in-run
+ * timeouts that decide what the controller does, the torque-mode handshake's
+ * timeout_s and the age at which an unanswered GET MODE counts as lost
+ * (property_timeout_s), run on the run clock: the endpoint's clock in real
+ * time; with cfg->lockstep, stats.cycles x period_s, so a host that stalls
+ * the controller or the simulator between two cycles trips none of them and
+ * the handshake ends in the same cycle whatever the host's load. In lockstep
+ * a GET MODE is also asked again only two cycles after the last one: by then
+ * its replies (sent by the pucks before the cycle's step) have been read,
+ * whenever the host ran the two threads.
  */
 #ifndef ARM_WAM_BUS_H
 #define ARM_WAM_BUS_H
@@ -155,13 +168,13 @@ typedef enum {
 typedef struct {
     wam_torque_state_t state;
     int want;                          /* the MODE last asked by wam_bus_pucks_mode, -1: none */
-    int64_t t_request_us;              /* when SET MODE = TORQUE was sent */
+    int64_t t_request_us;              /* when SET MODE = TORQUE was sent (run clock, µs) */
     int64_t timeout_us;
     bool confirmed[PUCK_MAX_MOTORS];   /* by motor */
     int32_t mode[PUCK_MAX_MOTORS];     /* MODE last read back, by motor (-1: no reply yet) */
     uint64_t mode_gets;                /* GET MODE frames sent for it */
     int replies;                       /* MODE replies to the last GET MODE so far */
-    int64_t t_get_us;                  /* when the last GET MODE was sent */
+    int64_t t_get_us;                  /* when the last GET MODE was sent (run clock, µs) */
 } wam_torque_t;
 
 typedef struct {
@@ -233,7 +246,7 @@ wam_bus_err_t wam_bus_pucks_mode(wam_bus_t *wb, int mode, double timeout_s, bool
 /**
  * The torque-mode handshake's state; text (len bytes, may be NULL) gets "7/7 pucks confirmed MODE =
  * torque" or, for a timeout, "puck 3 did not confirm MODE = torque within 0.10 s (reports MODE 0 =
- * idle)" / "(no reply to GET MODE)". Timeouts are judged here against the bus clock.
+ * idle)" / "(no reply to GET MODE)". Timeouts are judged here against the run clock (see Clocks).
  */
 wam_torque_state_t wam_bus_torque(wam_bus_t *wb, char *text, size_t len);
 
