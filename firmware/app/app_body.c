@@ -733,13 +733,17 @@ static void stage_recover(app_body_t *b, app_ctl_t *a, double dt)
         }
     } else if (b->rec_step <= 1 && a->sup.state == SUP_IDLE) {
         /* enable only once the braked arm has come to rest (0.3 s under 0.05 rad/s on every joint): an
-         * enable into a moving arm tripped the safety module's velocity fault (measured) */
+         * enable into a moving arm tripped the safety module's velocity fault (measured); and only once
+         * the module is active again (its TORQUE broadcast: the operator's activate): an enable before
+         * it waits on pucks that cannot take torque, and whether its handshake was still pending at
+         * the activate decided the recovery (measured: pile 8 of hubo_debris_singular) */
         bool still = true;
         for (int i = 0; i < a->n; i++) {
             still = still && fabs(r_to_double(a->qd[i])) < 0.05;
         }
         b->rec_rest_s = still ? b->rec_rest_s + dt : 0.0;
-        if (b->rec_rest_s >= 0.3 && app_ctl_command(a, APP_CMD_ENABLE, "whole-body recovery") == 0) {
+        if (b->rec_rest_s >= 0.3 && a->safety_now == APP_SAFETY_OK &&
+            app_ctl_command(a, APP_CMD_ENABLE, "whole-body recovery") == 0) {
             b->rec_step = 2;
         }
     } else if (a->sup.state == SUP_HOLD) {

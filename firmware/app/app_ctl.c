@@ -975,6 +975,7 @@ void app_ctl_set_cycle_time(app_ctl_t *a, double dt_s)
 void app_ctl_set_safety(app_ctl_t *a, app_safety_t s, const char *text)
 {
     a->safety_in = s;
+    a->safety_now = s;
     snprintf(a->safety_text, sizeof a->safety_text, "%s", text ? text : "safety module");
 }
 

@@ -287,6 +287,7 @@ typedef struct {
     char enable_reason[APP_REASON_LEN];
     double ramp_t_s;                       /* time since torque came on (the ease-in) */
     app_safety_t safety_in;                /* a new safety-module report for the next cycle (app_ctl_set_safety) */
+    app_safety_t safety_now;               /* the safety module's last report, kept (OK: none or active again) */
     char safety_text[APP_REASON_LEN];
 
     app_metrics_t met;
@@ -383,6 +384,7 @@ int app_ctl_submit_goal(app_ctl_t *a, const app_goal_t *g, char *reason, size_t 
  * (pendant)"), acted on at the start of the next app_ctl_cycle, once: ESTOP → state ESTOP (code
  * safety_estop) from any state but INIT and ESTOP; IDLED while torque is on (HOLD, ACTIVE) → FAULT
  * (code safety_idle); OK → nothing. Call it only when the report changed (wam_bus safety.seq).
+ * The last report stays in a->safety_now (the whole-body recovery enables only once it is OK again).
  */
 void app_ctl_set_safety(app_ctl_t *a, app_safety_t s, const char *text);
 

@@ -157,6 +157,8 @@ typedef struct {
     real_t q[CHAIN_MAX_JOINTS];
     real_t mount[WB_N_VARS];
     bool pucks_idle; /* what the controller asked of the pucks last cycle (the bus answers in the next) */
+    bool module_idle; /* the safety module idles the pucks: no torque mode until the operator activates */
+    int torque_timeouts; /* enables that met pucks the module idles (the bus's handshake timeout) */
 } rig_t;
 
 static double g_plan_before_reach = 1.0; /* app_body_params_t.plan_before_reach for the next rig_setup */
@@ -216,7 +218,11 @@ static void rig_cycle(rig_t *r)
 {
     app_cycle_out_t out;
     /* the bus as wam_bus reports it: the pucks in the mode the controller asked for last cycle */
-    app_ctl_set_pucks_torque(&r->a, r->pucks_idle ? APP_TORQUE_OFF : APP_TORQUE_CONFIRMED, "rig: pucks");
+    app_torque_t ts = r->pucks_idle                            ? APP_TORQUE_OFF
+                      : r->module_idle && r->a.enable_pending ? APP_TORQUE_TIMEOUT
+                                                              : APP_TORQUE_CONFIRMED;
+    r->torque_timeouts += ts == APP_TORQUE_TIMEOUT ? 1 : 0;
+    app_ctl_set_pucks_torque(&r->a, ts, "rig: pucks");
     app_ctl_cycle(&r->a, r->q, true, &out);
     r->pucks_idle = out.pucks_idle;
     real_t eff[WB_N_VARS];
@@ -259,6 +265,46 @@ static void test_fault_recovered_next_reach_runs(void **state)
     assert_true(r1->run);
     assert_int_equal(r1->outcome, BODY_REACH_OK);
     assert_int_equal(r.a.sup.state, SUP_HOLD);
+}
+
+/* The safety module idles the pucks during reach 1 (its velocity fault); the operator activates it
+ * again 1 s later ([sim] operator_reactivate). The recovery resets at once but enables only after the
+ * activate (the module's TORQUE broadcast): an enable into pucks the module idles would meet the
+ * handshake's timeout, and whether one was still pending at the activate decided the recovery. */
+static void test_recovery_enables_after_the_activate(void **state)
+{
+    (void)state;
+    static rig_t r;
+    rig_setup(&r, scn_two, "optimise");
+    int arm_cycles = 0, idle_cycle = -1, enable_cycle = -1, idle_after_reset = 0;
+    for (int c = 0; c < 200 * 90 && !app_body_done(&r.b); c++) {
+        if (idle_cycle < 0 && r.b.idx == 0 && r.b.phase == BODY_PH_ARM && ++arm_cycles == 100) {
+            app_ctl_set_safety(&r.a, APP_SAFETY_IDLED, "test: safety module idled the pucks (velocity fault)");
+            r.module_idle = true;
+            idle_cycle = c;
+        }
+        if (idle_cycle >= 0 && r.module_idle && c == idle_cycle + 200) {
+            app_ctl_set_safety(&r.a, APP_SAFETY_OK, "test: operator activate");
+            r.module_idle = false;
+        }
+        rig_cycle(&r);
+        if (r.module_idle && idle_cycle >= 0 && c > idle_cycle + 2) {
+            idle_after_reset += r.a.sup.state == SUP_IDLE ? 1 : 0;
+        }
+        if (idle_cycle >= 0 && enable_cycle < 0 && c > idle_cycle + 2 && r.a.sup.state != SUP_IDLE) {
+            enable_cycle = c; /* HOLD, and ACTIVE in the same cycle: the joint move home */
+        }
+    }
+    print_message("recovery: idled at cycle %d, enabled again at %d, %d handshake timeouts, recoveries %d, reach 2 %s\n",
+                  idle_cycle, enable_cycle, r.torque_timeouts, r.b.recoveries, app_reach_outcome_name(r.b.res[1].outcome));
+    assert_true(idle_cycle >= 0);
+    assert_int_equal(r.torque_timeouts, 0);         /* no enable while the module idled the pucks */
+    assert_int_equal(idle_after_reset, 200 - 3);    /* reset at once, then IDLE until the activate */
+    assert_true(enable_cycle > idle_cycle + 200 && enable_cycle <= idle_cycle + 202); /* right after the activate */
+    assert_int_equal(r.b.recoveries, 1);
+    assert_true(r.b.res[0].fault_recovered);
+    assert_true(r.b.res[1].run);
+    assert_int_equal(r.b.res[1].outcome, BODY_REACH_OK);
 }
 
 /* A reach's lines go through the sliced admission like any goal (issue 16): the line is posted and
@@ -503,6 +549,7 @@ int main(void)
         cmocka_unit_test(test_torso_proximities_by_libccd),
         cmocka_unit_test(test_reach_needs_the_pelvis),
         cmocka_unit_test(test_fault_recovered_next_reach_runs),
+        cmocka_unit_test(test_recovery_enables_after_the_activate),
         cmocka_unit_test(test_reach_waits_for_admission),
         cmocka_unit_test(test_pelvis_command),
         cmocka_unit_test(test_pelvis_moves_during_the_reach),

@@ -332,6 +332,55 @@ static void test_torque_mode_handshake(void **state)
     rig_free(r);
 }
 
+/* A host that stalls between cycles (here 0.2 s of the endpoint's clock before each, 4x the handshake's
+ * timeout): in lockstep the handshake's timeout counts cycles, so it ends after the same cycles as on a
+ * host that does not stall, and its GET MODE is asked every second cycle; in real time the stall is
+ * real time and trips it at the first cycle. */
+static void test_torque_mode_lockstep_clock(void **state)
+{
+    (void)state;
+    for (int lockstep = 1; lockstep >= 0; lockstep--) {
+        rig_t *r = rig_new("wam7", 10);
+        rig_bring_up(r);
+        r->cfg.lockstep = lockstep != 0;
+        real_t jt[7] = {R(0)}, jp[7];
+        char text[160];
+        bool idled = false;
+        safety_module_idle(&r->pk.sm, r->bus.now_us); /* Shift-idle: the pucks cannot take TORQUE */
+        assert_int_equal(rig_cycle(r, jt, jp), WAM_LINK_OK);
+        assert_int_equal(wam_bus_pucks_mode(&r->wb, PUCK_MODE_TORQUE, 0.05, &idled), WAM_BUS_OK);
+        int k = 0;
+        for (; k < 100 && wam_bus_torque(&r->wb, text, sizeof text) == WAM_TORQUE_PENDING; k++) {
+            can_wait_us(&r->host, 200000);
+            assert_int_equal(rig_cycle(r, jt, jp), WAM_LINK_OK);
+        }
+        assert_int_equal(wam_bus_torque(&r->wb, text, sizeof text), WAM_TORQUE_TIMEOUT);
+        if (lockstep) {
+            assert_int_equal(k, 26); /* 0.05 s = 25 periods of 2 ms passed: the 26th cycle */
+            assert_int_equal(r->wb.torque.mode_gets, 1 + 13); /* the enable's, then at cycles 2, 4, ... 26 after it */
+        } else {
+            assert_int_equal(k, 1);
+        }
+        /* the operator activates while an enable waits: confirmed in lockstep despite the stalls */
+        assert_int_equal(wam_bus_pucks_mode(&r->wb, PUCK_MODE_IDLE, 0.05, &idled), WAM_BUS_OK);
+        assert_int_equal(rig_cycle(r, jt, jp), WAM_LINK_OK);
+        assert_int_equal(wam_bus_pucks_mode(&r->wb, PUCK_MODE_TORQUE, 0.05, &idled), WAM_BUS_OK);
+        for (k = 0; k < 3; k++) {
+            can_wait_us(&r->host, 200000);
+            assert_int_equal(rig_cycle(r, jt, jp), WAM_LINK_OK);
+        }
+        r->pk.sm.heartbeat_timeout_us = 10000000; /* the stalls are no dead controller */
+        assert_true(safety_module_activate(&r->pk.sm, r->bus.now_us));
+        for (k = 0; k < 10 && wam_bus_torque(&r->wb, text, sizeof text) == WAM_TORQUE_PENDING; k++) {
+            can_wait_us(&r->host, 200000);
+            assert_int_equal(rig_cycle(r, jt, jp), WAM_LINK_OK);
+        }
+        assert_int_equal(wam_bus_torque(&r->wb, text, sizeof text),
+                         lockstep ? WAM_TORQUE_CONFIRMED : WAM_TORQUE_TIMEOUT);
+        rig_free(r);
+    }
+}
+
 static void test_startup_timeouts(void **state)
 {
     (void)state;
@@ -663,6 +712,7 @@ int main(void)
         cmocka_unit_test(test_startup_order_on_the_bus),
         cmocka_unit_test(test_set_form_position_replies),
         cmocka_unit_test(test_torque_mode_handshake),
+        cmocka_unit_test(test_torque_mode_lockstep_clock),
         cmocka_unit_test(test_startup_timeouts),
         cmocka_unit_test(test_lost_frames_1_and_10_percent),
         cmocka_unit_test(test_all_frames_lost),
