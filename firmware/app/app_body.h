@@ -37,8 +37,9 @@
  * times a reach; react_moves says how often).
  * A controller fault inside the sequence is recovered as an operator would:
  * the reach it hit fails with the fault's text, then reset, enable once the
- * braked arm has been at rest for 0.3 s (the pucks back in torque mode:
- * armctl's part), the arm home to its start and
+ * braked arm has been at rest for 0.3 s and the safety module is active
+ * again (app_ctl.safety_now OK; the pucks back in torque mode: armctl's
+ * part), the arm home to its start and
  * the pelvis to its nominal stance, and the next reach runs. A recovery
  * that does not get back to HOLD within APP_BODY_RECOVER_TIMEOUT_S, or more
  * than APP_BODY_MAX_RECOVERIES of them, ends the sequence: the reaches left
