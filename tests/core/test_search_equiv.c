@@ -415,6 +415,18 @@ static void run_both(const chain_model_t *m, const redundancy_params_t *p, const
     assert_int_equal(changes_a, changes_b);
 }
 
+/* Lau & Wai's line on the 7-DOF WAM (orientation held) and its start configuration q0. */
+static void lau_wai_line_wam7(chain_model_t *m, redundancy_params_t *p, frame_t *from, frame_t *to, real_t q0[7])
+{
+    params_wam7(m, p);
+    real_t seed[7] = {R(0.52), R(0.45), R(0.0), R(1.7), R(-1.2), R(1.2), R(0.0)};
+    frame_t fs;
+    assert_int_equal(kinematics_fk(m, seed, &fs), KIN_OK);
+    *from = (frame_t){fs.R, vec3_make(R(0.52), R(0.30), R(0.67))};
+    *to = (frame_t){fs.R, vec3_make(R(-0.01), R(0.25), R(0.09))};
+    assert_int_equal(redundancy_solve_pose(m, 6, 3, from, seed, 50, R(1e-6), R(1e-5), q0), RED_OK);
+}
+
 /* The controller's one kinematics pass per cycle (app_ctl: redundancy_input_t.ks_meas): a step given
  * the caller's kinematics of q_meas computes exactly what it computes from q_meas alone, and it really
  * reads the given pass (a pass of another configuration changes the set-points). */
@@ -423,14 +435,9 @@ static void test_shared_kinematics(void **state)
     (void)state;
     chain_model_t m;
     redundancy_params_t p;
-    params_wam7(&m, &p);
-    real_t seed[7] = {R(0.52), R(0.45), R(0.0), R(1.7), R(-1.2), R(1.2), R(0.0)};
-    frame_t fs;
-    assert_int_equal(kinematics_fk(&m, seed, &fs), KIN_OK);
-    frame_t from = {fs.R, vec3_make(R(0.52), R(0.30), R(0.67))};
-    frame_t to = {fs.R, vec3_make(R(-0.01), R(0.25), R(0.09))};
+    frame_t from, to;
     real_t q0[7];
-    assert_int_equal(redundancy_solve_pose(&m, 6, 3, &from, seed, 50, R(1e-6), R(1e-5), q0), RED_OK);
+    lau_wai_line_wam7(&m, &p, &from, &to, q0);
     traj_t tr;
     assert_int_equal(traj_line(&tr, &from, &to, R(0.5), R(1.0), R(1.0), R(2.0), false), TRAJ_OK);
     static redundancy_state_t sa, sb, sc;
@@ -474,14 +481,9 @@ static void test_runs(void **state)
     (void)state;
     chain_model_t m;
     redundancy_params_t p;
-    params_wam7(&m, &p);
-    real_t seed[7] = {R(0.52), R(0.45), R(0.0), R(1.7), R(-1.2), R(1.2), R(0.0)};
-    frame_t fs;
-    assert_int_equal(kinematics_fk(&m, seed, &fs), KIN_OK);
-    frame_t from = {fs.R, vec3_make(R(0.52), R(0.30), R(0.67))};
-    frame_t to = {fs.R, vec3_make(R(-0.01), R(0.25), R(0.09))};
+    frame_t from, to;
     real_t q0[7];
-    assert_int_equal(redundancy_solve_pose(&m, 6, 3, &from, seed, 50, R(1e-6), R(1e-5), q0), RED_OK);
+    lau_wai_line_wam7(&m, &p, &from, &to, q0);
     double dt, dq, dc;
     /* Lau & Wai's line at 0.5 m/s, to the end (1.9 s + 0.2 s) */
     run_both(&m, &p, &from, &to, q0, 0.5, 1050, "line 0.5 m/s, default.ini", &dt, &dq, &dc);
