@@ -338,8 +338,10 @@ redundancy_error_t redundancy_step(const chain_model_t *m, const redundancy_para
     const real_t *q_base = closed ? in->q_meas : st->q_cmd;
     /* the caller's pass of q_meas when it made one (app_ctl's one kinematics pass per cycle) */
     kin_state_t ks_own;
-    const kin_state_t *ksp = closed && in->ks_meas != NULL ? in->ks_meas : &ks_own;
-    if (ksp == &ks_own && kinematics_compute(m, q_base, KIN_REF_TOOL, &ks_own) != KIN_OK) {
+    const kin_state_t *ksp = &ks_own;
+    if (closed && in->ks_meas != NULL) {
+        ksp = in->ks_meas;
+    } else if (kinematics_compute(m, q_base, KIN_REF_TOOL, &ks_own) != KIN_OK) {
         hold_setpoints(m, st, sp);
         return finish(closed ? RED_ERR_BAD_INPUT : RED_ERR_KINEMATICS, st, p, tm);
     }
