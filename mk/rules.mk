@@ -49,12 +49,14 @@ PROG_BINS := $(foreach p,$(PROGS),$(BUILD)/bin/$(p))
 ASAN_PROG_BINS := $(foreach p,$(PROGS),$(BUILD)/asan/bin/$(p))
 
 # ---- unit tests: build/<variant>/tests/<dir>/test_x -------------------------
+# TEST_EXTRA_SRCS_<dir>_<test>: sources linked into that one test, before the libraries (so a test build
+# may replace a library's object, e.g. tests/core/strategy_table_probe.c the strategy table).
 define test_rules
-$(BUILD)/$(2)/tests/$(1)/$(3): $(call objs_of,$(2),tests/$(1)/$(3).c $(TESTDIR_EXTRA_SRCS_$(1))) $(call libfiles,$(2),$(TESTDIR_LIBS_$(1)))
+$(BUILD)/$(2)/tests/$(1)/$(3): $(call objs_of,$(2),tests/$(1)/$(3).c $(TEST_EXTRA_SRCS_$(1)_$(3)) $(TESTDIR_EXTRA_SRCS_$(1))) $(call libfiles,$(2),$(TESTDIR_LIBS_$(1)))
 	@mkdir -p $$(@D)
 	$$(CC) $$(VARIANT_LDFLAGS_$(2)) -o $$@ $$^ $$(TESTDIR_LDLIBS_$(1)) $$(call lib_ldlibs,$$(TESTDIR_LIBS_$(1))) -lcmocka -lm
 TEST_BINS += $(BUILD)/$(2)/tests/$(1)/$(3)
-ALL_OBJS += $(call objs_of,$(2),tests/$(1)/$(3).c $(TESTDIR_EXTRA_SRCS_$(1)))
+ALL_OBJS += $(call objs_of,$(2),tests/$(1)/$(3).c $(TEST_EXTRA_SRCS_$(1)_$(3)) $(TESTDIR_EXTRA_SRCS_$(1)))
 endef
 TEST_BINS :=
 $(foreach d,$(TESTDIRS),$(foreach v,$(or $(TESTDIR_VARIANTS_$(d)),$(HOST_VARIANTS)),$(foreach t,$(basename $(notdir $(wildcard tests/$(d)/test_*.c))),$(eval $(call test_rules,$(d),$(v),$(t))))))

@@ -32,7 +32,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-STRATEGIES = ["FCC/OA", "S/JVEM", "MJAC", "IEO", "explicit", "fixed"]
+STRATEGIES = ["FCC/OA", "S/JVEM", "MJAC", "IEO", "explicit", "fixed", "escape"]  # strategy_telemetry_t STRATEGY_*
 CLASSES = ["regular", "escapable", "inescapable"]
 
 

@@ -370,41 +370,20 @@ static void goal_params(const app_ctl_t *a, const app_goal_t *g, redundancy_para
     if (g->fixed_joint > 0) {
         gp->fixed_joint = g->fixed_joint;
     }
-    const char *forced = NULL;
-    switch (g->policy) {
-    case APP_POLICY_HIERARCHY:
+    if (g->policy == APP_POLICY_HIERARCHY) {
         gp->mode = HIER_MODE_RULE;
-        break;
-    case APP_POLICY_REGIONS:
+    } else if (g->policy == APP_POLICY_REGIONS) {
         gp->mode = HIER_MODE_GEOMETRIC;
-        break;
-    case APP_POLICY_FIXED:
-        forced = "hold";
-        break;
-    case APP_POLICY_SINE:
-        forced = "explicit";
+    }
+    int forced = strategy_policy_strategy(g->policy); /* the strategy the policy forces, from the table */
+    if (g->policy == APP_POLICY_SINE) {
         gp->explicit_amplitude_rad = r_from_double(g->sine_amplitude_rad);
         gp->explicit_frequency_hz = r_from_double(g->sine_period_s > 0 ? 1.0 / g->sine_period_s : 0.0);
-        break;
-    case APP_POLICY_FCC_OA:
-        forced = "fcc_oa";
-        break;
-    case APP_POLICY_SJVEM:
-        forced = "sjvem";
-        break;
-    case APP_POLICY_MJAC:
-        forced = "mjac";
-        break;
-    case APP_POLICY_IEO:
-        forced = "ieo";
-        break;
-    default:
-        break;
     }
-    if (forced != NULL) {
+    if (forced >= 0) {
         /* one strategy decides: the other tiers never trigger */
         gp->mode = HIER_MODE_RULE;
-        gp->free_strategy = strategy_find(forced);
+        gp->free_strategy = forced;
         for (int i = 0; i < CHAIN_MAX_JOINTS; i++) {
             gp->torque_freeing_max_nm[i] = R(1000.0);
         }
@@ -562,7 +541,7 @@ int app_ctl_post_goal(app_ctl_t *a, const app_goal_t *g, char *reason, size_t le
     if (goal_check_request(&a->p.goal, &rq, why, sizeof why) != 0) {
         return refuse(a, g, reason, len, why);
     }
-    if (g->policy < 0 || g->policy >= APP_POLICY_COUNT) {
+    if (strategy_policy_name(g->policy) == NULL) {
         snprintf(why, sizeof why, "unknown policy %d", g->policy);
         return refuse(a, g, reason, len, why);
     }

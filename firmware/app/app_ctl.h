@@ -83,16 +83,15 @@ void app_params_default(app_params_t *p, const chain_model_t *m);
 
 /* Values equal armlcm.cartesian_goal_t's constants. */
 enum { APP_LOOP_OPEN = 0, APP_LOOP_CLOSED = 1 };
+/* A goal's policy is an id of the one policy enumeration, whose names and forced strategies come from
+ * the strategy table (strategy/strategy.h: strategy_policy_find / _name / _strategy; = cartesian_goal_t
+ * POLICY_*). The ids app code and its tests pick by name: the two hierarchy modes, and the policy ids
+ * hold.c and explicit.c declare (tests/app/test_ctl_fault.c checks that they agree). */
 enum {
-    APP_POLICY_HIERARCHY = 0,
-    APP_POLICY_FIXED = 1,
-    APP_POLICY_SINE = 2,
-    APP_POLICY_REGIONS = 3,
-    APP_POLICY_FCC_OA = 4,
-    APP_POLICY_SJVEM = 5,
-    APP_POLICY_MJAC = 6,
-    APP_POLICY_IEO = 7,
-    APP_POLICY_COUNT = 8
+    APP_POLICY_HIERARCHY = STRATEGY_POLICY_HIERARCHY,
+    APP_POLICY_FIXED = 1, /* strategy hold */
+    APP_POLICY_SINE = 2,  /* strategy explicit */
+    APP_POLICY_REGIONS = STRATEGY_POLICY_REGIONS,
 };
 
 /**
@@ -114,7 +113,7 @@ typedef struct {
     double speed_m_s;
     double angular_speed_rad_s; /* the orientation's rate (6-D task), 0 = goal.angular_speed_default_rad_s */
     int loop;                  /* APP_LOOP_* */
-    int policy;                /* APP_POLICY_* */
+    int policy;                /* a policy id (strategy_policy_find; APP_POLICY_* name some) */
     int fixed_joint;           /* 1-based; 0 = configured */
     double sine_amplitude_rad;
     double sine_period_s;

@@ -44,45 +44,52 @@ int8_t ctl_telem_strategy(int idx)
     if (idx < 0 || idx >= strategy_count) {
         return ARMLCM_STRATEGY_TELEMETRY_T_STRATEGY_NONE;
     }
-    const char *n = strategy_table[idx]->name;
-    if (strcmp(n, "fcc_oa") == 0) {
-        return ARMLCM_STRATEGY_TELEMETRY_T_STRATEGY_FCC_OA;
+    int id = strategy_table[idx]->telemetry_id; /* declared with the strategy */
+    return id >= 0 && id < ARMLCM_STRATEGY_TELEMETRY_T_MAX_STRATEGIES ? (int8_t)id
+                                                                       : ARMLCM_STRATEGY_TELEMETRY_T_STRATEGY_NONE;
+}
+
+int ctl_telem_n_strategies(void)
+{
+    int n = 0;
+    for (int i = 0; i < strategy_count; i++) {
+        int8_t k = ctl_telem_strategy(i);
+        if (k >= n) {
+            n = k + 1;
+        }
     }
-    if (strcmp(n, "sjvem") == 0 || strcmp(n, "escape") == 0) {
-        return ARMLCM_STRATEGY_TELEMETRY_T_STRATEGY_SJVEM;
-    }
-    if (strcmp(n, "mjac") == 0) {
-        return ARMLCM_STRATEGY_TELEMETRY_T_STRATEGY_MJAC;
-    }
-    if (strcmp(n, "ieo") == 0) {
-        return ARMLCM_STRATEGY_TELEMETRY_T_STRATEGY_IEO;
-    }
-    if (strcmp(n, "explicit") == 0) {
-        return ARMLCM_STRATEGY_TELEMETRY_T_STRATEGY_EXPLICIT;
-    }
-    return ARMLCM_STRATEGY_TELEMETRY_T_STRATEGY_FIXED;
+    return n;
 }
 
 int8_t ctl_telem_rule(hierarchy_rule_t r)
 {
     switch (r) {
-    case HIER_RULE_FCC_TORQUE:
-        return ARMLCM_STRATEGY_TELEMETRY_T_RULE_TORQUE;
-    case HIER_RULE_FCC_PROXIMITY:
-        return ARMLCM_STRATEGY_TELEMETRY_T_RULE_OBSTACLE;
-    case HIER_RULE_SJVEM_VELOCITY:
-        return ARMLCM_STRATEGY_TELEMETRY_T_RULE_VELOCITY;
-    case HIER_RULE_SJVEM_DET:
-    case HIER_RULE_ESCAPE:
-        return ARMLCM_STRATEGY_TELEMETRY_T_RULE_SINGULARITY;
-    case HIER_RULE_MJAC_LIMIT:
-        return ARMLCM_STRATEGY_TELEMETRY_T_RULE_JOINT_LIMIT;
+    case HIER_RULE_FREE:
+        return ARMLCM_STRATEGY_TELEMETRY_T_RULE_NONE;
     case HIER_RULE_REGION:
     case HIER_RULE_DEFAULT_POLICY:
         return ARMLCM_STRATEGY_TELEMETRY_T_RULE_REGION;
     default:
-        return ARMLCM_STRATEGY_TELEMETRY_T_RULE_NONE;
+        break;
     }
+    /* a trigger's rule: the telemetry id its strategy declares */
+    for (int i = 0; i < strategy_count; i++) {
+        const strategy_t *s = strategy_table[i];
+        for (int t = 0; t < s->n_trigger && t < STRATEGY_MAX_TRIGGERS; t++) {
+            for (int j = 0; j < STRATEGY_TRIGGER_RULES; j++) {
+                const strategy_rule_t *d = &s->trigger[t].rules[j];
+                if (d->name != NULL && d->rule == r && r != HIER_RULE_PLUGIN) {
+                    return (int8_t)d->telemetry_rule;
+                }
+            }
+        }
+    }
+    return ARMLCM_STRATEGY_TELEMETRY_T_RULE_NONE;
+}
+
+int8_t ctl_telem_rule_of(const hierarchy_result_t *h)
+{
+    return h->rule_def != NULL ? (int8_t)h->rule_def->telemetry_rule : ctl_telem_rule(h->rule);
 }
 
 static int64_t ctl_utime(const app_ctl_t *a)
@@ -120,21 +127,22 @@ void ctl_telem_status(ctl_telem_t *T, const app_ctl_t *a, const rt_stats_t *rs, 
                 T->weights[k] += r_to_double(tm->hier.weight[i]);
             }
         }
+        int ns = ctl_telem_n_strategies();
         double sum = 0;
-        for (int k = 0; k < 6; k++) {
+        for (int k = 0; k < ns; k++) {
             sum += T->weights[k];
         }
         if (sum > 0) {
-            for (int k = 0; k < 6; k++) {
+            for (int k = 0; k < ns; k++) {
                 T->weights[k] /= sum;
             }
         } else {
-            T->weights[ARMLCM_STRATEGY_TELEMETRY_T_STRATEGY_FIXED] = 1.0;
+            T->weights[ctl_telem_strategy(strategy_find("hold"))] = 1.0;
         }
-        t->n_strategies = 6;
+        t->n_strategies = (int8_t)ns;
         t->active_strategy = ctl_telem_strategy(tm->hier.active);
         t->theta_pre_rad = r_to_double(tm->theta_pre_rad);
-        t->rule_fired = ctl_telem_rule(tm->hier.rule);
+        t->rule_fired = ctl_telem_rule_of(&tm->hier);
         t->rule_value = r_to_double(tm->hier.velocity_ratio);
         t->rule_threshold = r_to_double(a->gp.sjvem_velocity_frac);
         t->candidates_evaluated = (int16_t)tm->hier.solves;

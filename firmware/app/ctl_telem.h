@@ -25,10 +25,17 @@ typedef struct {
 
 /** supervisor state -> controller_status_t STATE_*. */
 int8_t ctl_telem_state(sup_state_t s);
-/** strategy table index -> strategy_telemetry_t STRATEGY_* (NONE when out of the table). */
+/**
+ * strategy table index -> strategy_telemetry_t STRATEGY_*, the telemetry_id the strategy declares (NONE
+ * when out of the table or the id is outside 0..MAX_STRATEGIES-1).
+ */
 int8_t ctl_telem_strategy(int idx);
-/** hierarchy rule -> strategy_telemetry_t RULE_*. */
+/** The n_strategies the status carries: the largest declared telemetry id + 1. */
+int ctl_telem_n_strategies(void);
+/** hierarchy rule -> strategy_telemetry_t RULE_* (a trigger's rule: the id its strategy declares). */
 int8_t ctl_telem_rule(hierarchy_rule_t r);
+/** The RULE_* of one cycle's decision (a plug-in's rule through h->rule_def). */
+int8_t ctl_telem_rule_of(const hierarchy_result_t *h);
 /**
  * can_stats_t BUS_*: the worse of the Puck link's status (FAULT = bus-off, DEGRADED = warning) and
  * the CAN endpoint's error state (can_get_state).

@@ -8,10 +8,13 @@
 #include "scalar_conv.h"
 #include "strategy/strategy.h"
 
-/* A real-valued key: its section and name, and the domain the controller
- * needs (the same bounds as redundancy_params_check, so a file the loader
- * accepts is one the controller runs with). real_field() gives the field of
- * the same index. */
+/* A real-valued key of the controller's own sections: its section and name,
+ * and the domain the controller needs (the same bounds as
+ * redundancy_params_check, so a file the loader accepts is one the controller
+ * runs with). real_field() gives the field of the same index. The
+ * strategies' sections ([<strategy name>]) are read from what each strategy
+ * declares (strategy.h strategy_param_t: key, range, where the value lives),
+ * see strategy_key() below. */
 typedef enum { DOM_ANY, DOM_NONNEG, DOM_POS, DOM_FRAC, DOM_GAIN } real_domain_t;
 
 typedef struct {
@@ -31,24 +34,6 @@ static const real_key_t real_keys[] = {
     {"selection", "fixed_rate_frac", DOM_FRAC},
     {"selection", "fixed_accel_frac", DOM_FRAC},
     {"selection", "theta_pre_step_max_rad", DOM_POS},
-    {"fcc_oa", "torque_band_nm", DOM_NONNEG},
-    {"fcc_oa", "proximity_margin_m", DOM_POS},
-    {"fcc_oa", "proximity_band_m", DOM_NONNEG},
-    {"fcc_oa", "default_theta_rad", DOM_ANY},
-    {"sjvem", "velocity_frac", DOM_POS},
-    {"sjvem", "velocity_band_frac", DOM_NONNEG},
-    {"sjvem", "det_threshold", DOM_POS},
-    {"sjvem", "det_band", DOM_NONNEG},
-    {"sjvem", "det_weight", DOM_NONNEG},
-    {"mjac", "margin_rad", DOM_NONNEG},
-    {"mjac", "band_rad", DOM_NONNEG},
-    {"ieo", "kinetic_weight", DOM_NONNEG},
-    {"explicit", "amplitude_rad", DOM_NONNEG},
-    {"explicit", "frequency_hz", DOM_NONNEG},
-    {"escape", "w_threshold", DOM_NONNEG},
-    {"escape", "w_band", DOM_NONNEG},
-    {"escape", "gain", DOM_NONNEG},
-    {"escape", "fd_step_rad", DOM_POS},
     {"limits", "velocity_frac", DOM_FRAC},
     {"limits", "accel_frac", DOM_FRAC},
     {"limits", "position_margin_rad", DOM_NONNEG},
@@ -68,24 +53,6 @@ static real_t *real_field(redundancy_params_t *p, int k)
         &p->fixed_rate_frac,
         &p->fixed_accel_frac,
         &p->theta_pre_step_max_rad,
-        &p->torque_band_nm,
-        &p->proximity_margin_m,
-        &p->proximity_band_m,
-        &p->fcc_default_theta_rad,
-        &p->sjvem_velocity_frac,
-        &p->sjvem_velocity_band_frac,
-        &p->sjvem_det_threshold,
-        &p->sjvem_det_band,
-        &p->sjvem_det_weight,
-        &p->mjac_margin_rad,
-        &p->mjac_band_rad,
-        &p->ieo_kinetic_weight,
-        &p->explicit_amplitude_rad,
-        &p->explicit_frequency_hz,
-        &p->escape_w_threshold,
-        &p->escape_w_band,
-        &p->escape_gain,
-        &p->escape_fd_step_rad,
         &p->limit_velocity_frac,
         &p->limit_accel_frac,
         &p->limit_position_margin_rad,
@@ -97,7 +64,7 @@ static real_t *real_field(redundancy_params_t *p, int k)
 static const char *const other_keys[][2] = {
     {"controller", "scheme"},     {"controller", "fixed_joint"},  {"controller", "task_dim"},
     {"selection", "candidates"},  {"hierarchy", "mode"},          {"hierarchy", "free_strategy"},
-    {"hierarchy", "default_policy"}, {"fcc_oa", "torque_freeing_max_nm"}, {"escape", "enable"},
+    {"hierarchy", "default_policy"},
 };
 #define N_OTHER_KEYS (int)(sizeof other_keys / sizeof other_keys[0])
 
@@ -111,6 +78,7 @@ typedef struct {
     unsigned char seen_real[N_REAL_KEYS];
     unsigned char seen_other[N_OTHER_KEYS];
     unsigned region_seen[REDUNDANCY_MAX_REGIONS];
+    unsigned char seen_strategy[STRATEGY_MAX][STRATEGY_MAX_PARAMS];
 } loader_t;
 
 static int fail(loader_t *L, const char *section, const char *key, const char *msg, const char *value)
@@ -123,7 +91,13 @@ static int strategy_value(loader_t *L, const char *section, const char *key, con
 {
     int i = strategy_find(value);
     if (i < 0) {
-        return fail(L, section, key, "is not a strategy (fcc_oa sjvem mjac ieo explicit hold escape)", value);
+        char names[160] = "";
+        for (int k = 0; k < strategy_count; k++) {
+            size_t u = strlen(names);
+            snprintf(names + u, sizeof names - u, "%s%s", k > 0 ? " " : "", strategy_table[k]->name);
+        }
+        cfg_error(L->err, section, key, "'%s' is not a strategy (%s)", value, names);
+        return 0;
     }
     *out = i;
     return 1;
@@ -247,9 +221,58 @@ static int handle_other(loader_t *L, int k, const char *section, const char *key
         return 1;
     case 5:
         return strategy_value(L, section, key, value, &p->free_strategy);
-    case 6:
+    default:
         return strategy_value(L, section, key, value, &p->default_policy);
-    case 7: {
+    }
+}
+
+/* The range of d in words, for the message of a value outside it. */
+static void range_text(const strategy_param_t *d, char *out, size_t len)
+{
+    double lo = r_to_double(d->min);
+    double hi = r_to_double(d->max);
+    bool has_lo = (d->range & (STRATEGY_RANGE_MIN | STRATEGY_RANGE_MIN_OPEN)) != 0;
+    bool open = (d->range & STRATEGY_RANGE_MIN_OPEN) != 0;
+    if (has_lo && (d->range & STRATEGY_RANGE_MAX)) {
+        snprintf(out, len, "must be in %s%g, %g]", open ? "(" : "[", lo, hi);
+    } else if (has_lo) {
+        snprintf(out, len, "must be %s %g", open ? ">" : ">=", lo);
+    } else {
+        snprintf(out, len, "must be <= %g", hi);
+    }
+}
+
+/* Whether v (as the controller will hold it) is in d's range; the bounds compared in double, so a value
+ * the loader accepts is one the controller's check accepts. */
+static bool in_range(const strategy_param_t *d, double v)
+{
+    if (!isfinite(v)) {
+        return false;
+    }
+    if ((d->range & STRATEGY_RANGE_MIN) && v < r_to_double(d->min)) {
+        return false;
+    }
+    if ((d->range & STRATEGY_RANGE_MIN_OPEN) && !(v > r_to_double(d->min))) {
+        return false;
+    }
+    return !(d->range & STRATEGY_RANGE_MAX) || v <= r_to_double(d->max);
+}
+
+/* Key d of strategy idx's section: parsed as its kind, range-checked, stored where it lives. */
+static int strategy_key(loader_t *L, int idx, const strategy_param_t *d, const char *section, const char *key,
+                        const char *value)
+{
+    char why[64];
+    range_text(d, why, sizeof why);
+    if (d->kind == STRATEGY_PARAM_BOOL) {
+        bool b;
+        if (cfg_parse_bool(value, &b) != 0) {
+            return fail(L, section, key, "is not a boolean", value);
+        }
+        strategy_param_set(L->p, idx, d, 0, b ? R_ONE : R_ZERO);
+        return 1;
+    }
+    if (d->kind == STRATEGY_PARAM_PER_JOINT) {
         double t[CHAIN_MAX_JOINTS];
         int n = cfg_parse_list(value, t, CHAIN_MAX_JOINTS);
         if (n < 1) {
@@ -257,28 +280,35 @@ static int handle_other(loader_t *L, int k, const char *section, const char *key
         }
         for (int i = 0; i < CHAIN_MAX_JOINTS; i++) {
             double x = n == 1 ? t[0] : (i < n ? t[i] : t[n - 1]);
-            if (!(x > 0)) {
-                return fail(L, section, key, "must be > 0", value);
+            if (!in_range(d, x)) {
+                return fail(L, section, key, why, value);
             }
-            p->torque_freeing_max_nm[i] = r_from_double(x);
+            strategy_param_set(L->p, idx, d, i, r_from_double(x));
         }
         return 1;
     }
-    default: {
-        bool b;
-        if (cfg_parse_bool(value, &b) != 0) {
-            return fail(L, section, key, "is not a boolean", value);
-        }
-        p->escape_enable = b;
-        return 1;
+    double v;
+    if (cfg_parse_double(value, &v) != 0) {
+        return fail(L, section, key, "is not a number", value);
     }
+    if (d->range != 0u && !in_range(d, v)) {
+        return fail(L, section, key, why, value);
     }
+    strategy_param_set(L->p, idx, d, 0, r_from_double(v));
+    return 1;
+}
+
+/* The table index of the strategy whose section this is (a strategy with parameters), or -1. */
+static int strategy_section(const char *section)
+{
+    int i = strategy_find(section);
+    return (i >= 0 && i < STRATEGY_MAX && strategy_table[i]->n_param > 0) ? i : -1;
 }
 
 static bool known_section(const char *section)
 {
-    static const char *const secs[] = {"controller", "closed_loop", "square_solve", "selection", "hierarchy", "fcc_oa",
-                                       "sjvem",      "mjac",        "ieo",          "explicit",  "escape",    "limits"};
+    static const char *const secs[] = {"controller", "closed_loop", "square_solve", "selection", "hierarchy",
+                                       "limits"};
     for (unsigned i = 0; i < sizeof secs / sizeof secs[0]; i++) {
         if (strcmp(section, secs[i]) == 0) {
             return true;
@@ -299,6 +329,22 @@ static int handler(void *user, const char *section, const char *key, const char 
     }
     if (strcmp(section, "goal") == 0) {
         return 1; /* the goal limits: goal_config.h loads them from the same file */
+    }
+    int sidx = strategy_section(section);
+    if (sidx >= 0) {
+        const strategy_t *st = strategy_table[sidx];
+        for (int k = 0; k < st->n_param && k < STRATEGY_MAX_PARAMS; k++) {
+            if (strcmp(key, st->param[k].key) == 0) {
+                if (L->seen_strategy[sidx][k]) {
+                    cfg_error(L->err, section, key, "given twice");
+                    return 0;
+                }
+                L->seen_strategy[sidx][k] = 1;
+                return strategy_key(L, sidx, &st->param[k], section, key, value);
+            }
+        }
+        cfg_error(L->err, section, key, "unknown key");
+        return 0;
     }
     if (!known_section(section)) {
         cfg_error(L->err, section, key, "unknown section");
@@ -389,6 +435,13 @@ static int load(const char *text, const char *path, redundancy_params_t *p, char
 {
     loader_t L;
     cfg_error_t e;
+    int bad;
+    if (!strategy_table_check(&bad)) {
+        snprintf(err, errlen, "%s: strategy table: '%s' is declared wrongly (strategy/strategy.h: params, tier, "
+                 "triggers, unique telemetry and policy ids)",
+                 path, bad >= 0 && bad < strategy_count && strategy_table[bad]->name ? strategy_table[bad]->name : "?");
+        return -1;
+    }
     memset(&L, 0, sizeof L);
     redundancy_params_default(p);
     p->n_regions = 0;

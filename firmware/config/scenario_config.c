@@ -8,6 +8,7 @@
 #include "kinematics.h"
 #include "robot_config.h"
 #include "scalar_conv.h"
+#include "strategy/strategy.h"
 
 typedef struct {
     cfg_error_t *err;
@@ -53,8 +54,6 @@ static int parse_positive(loader_t *L, const char *section, const char *key, con
     return 1;
 }
 
-static const char *const policy_names[] = {"hierarchy", "fixed", "sine", "regions", "fcc_oa", "sjvem", "mjac", "ieo"};
-#define N_POLICIES (int)(sizeof policy_names / sizeof policy_names[0])
 
 static int handle_scenario(loader_t *L, const char *sec, const char *key, const char *value)
 {
@@ -145,13 +144,28 @@ static int handle_goal(loader_t *L, int idx, const char *sec, const char *key, c
         return 1;
     }
     if (strcmp(key, "policy") == 0) {
-        for (int p = 0; p < N_POLICIES; p++) {
-            if (strcmp(value, policy_names[p]) == 0) {
-                g->policy = (scn_policy_t)p;
-                return 1;
+        int p = strategy_policy_find(value);
+        if (p >= 0) {
+            g->policy = p;
+            return 1;
+        }
+        /* the names in id order, "a, b or c" */
+        char names[192] = "";
+        int last = -1;
+        for (int id = 0; id < STRATEGY_POLICY_MAX; id++) {
+            if (strategy_policy_name(id) != NULL) {
+                last = id;
             }
         }
-        return bad(L, sec, key, value, "hierarchy, fixed, sine, regions, fcc_oa, sjvem, mjac or ieo");
+        for (int id = 0, k = 0; id < STRATEGY_POLICY_MAX; id++) {
+            const char *n = strategy_policy_name(id);
+            if (n != NULL) {
+                size_t u = strlen(names);
+                snprintf(names + u, sizeof names - u, "%s%s", k == 0 ? "" : (id == last ? " or " : ", "), n);
+                k++;
+            }
+        }
+        return bad(L, sec, key, value, names);
     }
     if (strcmp(key, "fixed_joint") == 0) {
         long v;
@@ -399,7 +413,7 @@ static void set_defaults(scenario_t *s)
     s->pendant_delay_s = 0.05;
     for (int i = 0; i < SCN_MAX_GOALS; i++) {
         s->goal[i].loop = SCN_LOOP_CLOSED;
-        s->goal[i].policy = SCN_POLICY_FIXED;
+        s->goal[i].policy = strategy_policy_find("fixed");
     }
     for (int i = 0; i < SCN_MAX_REACHES; i++) {
         s->reach[i].box = -1;
@@ -432,7 +446,7 @@ static int finish(loader_t *L, cfg_error_t *e)
             cfg_error(e, sec, "speed_m_s", "missing");
             return cfg_error_finish(e, 0);
         }
-        if (s->goal[i].policy == SCN_POLICY_SINE && !(s->goal[i].sine_period_s > 0.0)) {
+        if (s->goal[i].policy == strategy_policy_find("sine") && !(s->goal[i].sine_period_s > 0.0)) {
             cfg_error(e, sec, "sine_period_s", "policy sine needs a period > 0");
             return cfg_error_finish(e, 0);
         }
@@ -657,5 +671,6 @@ const char *scenario_mode_name(scn_mode_t m)
 
 const char *scenario_policy_name(scn_policy_t p)
 {
-    return (int)p >= 0 && (int)p < N_POLICIES ? policy_names[p] : "?";
+    const char *n = strategy_policy_name(p);
+    return n != NULL ? n : "?";
 }

@@ -19,8 +19,9 @@
  *   [goalN]     N = 1..SCN_MAX_GOALS, run in order, each when the previous is done:
  *               kind = line, start_m (optional; default: the tool point
  *               reached by the previous goal), target_m, speed_m_s,
- *               loop = open | closed, policy = hierarchy | fixed | sine |
- *               regions | fcc_oa | sjvem | mjac | ieo, fixed_joint (1-based,
+ *               loop = open | closed, policy = hierarchy | regions | a
+ *               strategy's policy (fixed, sine, fcc_oa, sjvem, mjac, ieo:
+ *               strategy_policy_find), fixed_joint (1-based,
  *               0 = the controller's), sine_amplitude_rad, sine_period_s
  *   [telemetry] status_rate_hz, joint_state_decimation, ground_truth_decimation
  *   [sim]       auto_activate (press "activate" on the simulated pendant at
@@ -76,17 +77,10 @@ typedef enum {
     SCN_MODE_REALTIME = 1, /* both sides pace on the wall clock */
 } scn_mode_t;
 
-/* Values equal armlcm.cartesian_goal_t POLICY_* and LOOP_*. */
-typedef enum {
-    SCN_POLICY_HIERARCHY = 0,
-    SCN_POLICY_FIXED = 1,
-    SCN_POLICY_SINE = 2,
-    SCN_POLICY_REGIONS = 3,
-    SCN_POLICY_FCC_OA = 4,
-    SCN_POLICY_SJVEM = 5,
-    SCN_POLICY_MJAC = 6,
-    SCN_POLICY_IEO = 7,
-} scn_policy_t;
+/* A goal's policy is an id of the one policy enumeration (strategy/strategy.h: strategy_policy_find and
+ * strategy_policy_name; "hierarchy", "regions" and each strategy's declared policy), equal to
+ * armlcm.cartesian_goal_t POLICY_*. Values equal armlcm.cartesian_goal_t LOOP_*. */
+typedef int scn_policy_t;
 
 typedef enum {
     SCN_LOOP_OPEN = 0,
@@ -189,7 +183,7 @@ int scenario_start_configuration(const scenario_t *s, const chain_model_t *m, in
 
 /** "lockstep" / "realtime". */
 const char *scenario_mode_name(scn_mode_t m);
-/** "hierarchy", "fixed", ... */
+/** "hierarchy", "fixed", ... (strategy_policy_name; "?" for an id no policy has). */
 const char *scenario_policy_name(scn_policy_t p);
 
 #endif

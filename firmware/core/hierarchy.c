@@ -24,24 +24,43 @@ const char *hierarchy_rule_name(hierarchy_rule_t r)
     switch (r) {
     case HIER_RULE_FREE:
         return "free";
-    case HIER_RULE_FCC_TORQUE:
-        return "fcc_torque";
-    case HIER_RULE_FCC_PROXIMITY:
-        return "fcc_proximity";
-    case HIER_RULE_SJVEM_VELOCITY:
-        return "sjvem_velocity";
-    case HIER_RULE_SJVEM_DET:
-        return "sjvem_det";
-    case HIER_RULE_MJAC_LIMIT:
-        return "mjac_limit";
-    case HIER_RULE_ESCAPE:
-        return "escape";
     case HIER_RULE_REGION:
         return "region";
     case HIER_RULE_DEFAULT_POLICY:
         return "default_policy";
+    case HIER_RULE_PLUGIN:
+        return "plugin";
+    default:
+        break;
+    }
+    /* the rules of the strategies' triggers: their declared names */
+    for (int i = 0; i < strategy_count; i++) {
+        const strategy_t *s = strategy_table[i];
+        for (int t = 0; t < s->n_trigger && t < STRATEGY_MAX_TRIGGERS; t++) {
+            for (int j = 0; j < STRATEGY_TRIGGER_RULES; j++) {
+                if (s->trigger[t].rules[j].name != NULL && s->trigger[t].rules[j].rule == r) {
+                    return s->trigger[t].rules[j].name;
+                }
+            }
+        }
     }
     return "unknown";
+}
+
+/* Line a is taken before line b: lower tier, then lower order, then table order. */
+static bool line_before(hierarchy_line_t a, hierarchy_line_t b)
+{
+    const strategy_t *sa = strategy_table[a.strategy];
+    const strategy_t *sb = strategy_table[b.strategy];
+    if (sa->tier != sb->tier) {
+        return sa->tier < sb->tier;
+    }
+    int oa = sa->trigger[a.trigger].order;
+    int ob = sb->trigger[b.trigger].order;
+    if (oa != ob) {
+        return oa < ob;
+    }
+    return a.strategy != b.strategy ? a.strategy < b.strategy : a.trigger < b.trigger;
 }
 
 void hierarchy_reset(hierarchy_state_t *st)
@@ -55,22 +74,29 @@ void hierarchy_reset(hierarchy_state_t *st)
         }
         st->s[i].has_coef = false;
         st->s[i].active = false;
+        st->s[i].self = i;
     }
-    st->idx_fcc_oa = strategy_find("fcc_oa");
-    st->idx_sjvem = strategy_find("sjvem");
-    st->idx_mjac = strategy_find("mjac");
-    st->idx_escape = strategy_find("escape");
+    /* every trigger of the incident and prevention tiers, insertion-sorted (at most HIER_MAX_TRIGGERS) */
+    st->n_lines = 0;
+    for (int i = 0; i < strategy_count && i < STRATEGY_MAX; i++) {
+        const strategy_t *s = strategy_table[i];
+        if (s->tier == STRATEGY_TIER_POLICY) {
+            continue;
+        }
+        for (int t = 0; t < s->n_trigger && t < STRATEGY_MAX_TRIGGERS; t++) {
+            hierarchy_line_t l = {(signed char)i, (signed char)t};
+            int j = st->n_lines;
+            while (j > 0 && line_before(l, st->line[j - 1])) {
+                st->line[j] = st->line[j - 1];
+                j--;
+            }
+            st->line[j] = l;
+            st->n_lines++;
+        }
+    }
 }
 
-real_t hierarchy_membership(real_t x, real_t threshold, real_t band)
-{
-    if (!r_gt(band, R_ZERO)) {
-        return r_gt(x, threshold) ? R_ONE : R_ZERO;
-    }
-    real_t u = r_clamp(r_add(r_div(r_sub(x, threshold), band), R(0.5)), R_ZERO, R_ONE);
-    /* smoothstep 3u² − 2u³: zero slope at both ends, so weights start and stop gently */
-    return r_mul(r_sq(u), r_sub(R(3.0), r_add(u, u)));
-}
+real_t hierarchy_membership(real_t x, real_t threshold, real_t band) { return strategy_membership(x, threshold, band); }
 
 real_t hierarchy_region_distance(const region_t *r, vec3_t p, vec3_t shoulder)
 {
@@ -346,61 +372,64 @@ static real_t min_limit_margin(const strategy_ctx_t *ctx)
     return m;
 }
 
-static void weigh_rule(const strategy_ctx_t *ctx, const hierarchy_state_t *st, real_t mu_inc, bool crisp_inc,
-                       hierarchy_result_t *out)
+/*
+ * The lines of one tier in the rule's order: each takes its membership of the weight the lines above
+ * leave (*rest, in/out); the first crisp rule that fires is reported, unless *crisp already holds one.
+ * *first: no line has taken weight yet (the first takes its membership itself, so that one incident
+ * line gives w = μ and rest = 1 − μ exactly). Returns the weight the tier took.
+ */
+static real_t weigh_tier(const strategy_ctx_t *ctx, const hierarchy_state_t *st, strategy_tier_t tier,
+                         const strategy_measures_t *ms, real_t *rest, bool *first, bool *crisp,
+                         hierarchy_result_t *out)
+{
+    real_t taken = R_ZERO;
+    for (int l = 0; l < st->n_lines && l < HIER_MAX_TRIGGERS; l++) {
+        int i = st->line[l].strategy;
+        const strategy_t *s = strategy_table[i];
+        if (s->tier != tier) {
+            continue;
+        }
+        const strategy_trigger_t *tr = &s->trigger[st->line[l].trigger];
+        int fired = -1;
+        real_t mu = tr->membership(ctx, ms, ctx->params->strategy_param[i], &fired);
+        real_t w = *first ? mu : r_mul(*rest, mu);
+        add_weight(out->weight, i, w);
+        taken = *first ? w : r_add(taken, w);
+        *rest = *first ? r_sub(R_ONE, mu) : r_mul(*rest, r_sub(R_ONE, mu));
+        *first = false;
+        if (!*crisp && fired >= 0 && fired < STRATEGY_TRIGGER_RULES && tr->rules[fired].name != NULL) {
+            *crisp = true;
+            out->rule = tr->rules[fired].rule;
+            out->rule_def = &tr->rules[fired];
+            out->rule_strategy = i;
+        }
+    }
+    return taken;
+}
+
+/* Rule mode below the incident tier: the prevention tier's lines, then the free strategy takes the rest. */
+static void weigh_rule(const strategy_ctx_t *ctx, const hierarchy_state_t *st, const strategy_measures_t *ms,
+                       real_t rest_inc, bool crisp_inc, hierarchy_result_t *out)
 {
     const redundancy_params_t *p = ctx->params;
-    real_t mu_v = hierarchy_membership(out->velocity_ratio, p->sjvem_velocity_frac, p->sjvem_velocity_band_frac);
-    /* the determinant is "bad" when small: compare −|det| with −threshold */
-    real_t mu_d = hierarchy_membership(r_neg(out->det_square), r_neg(p->sjvem_det_threshold), p->sjvem_det_band);
-    real_t mu_m = hierarchy_membership(r_neg(out->limit_margin_rad), r_neg(p->mjac_margin_rad), p->mjac_band_rad);
-    real_t mu_e = R_ZERO;
-    if (p->escape_enable && out->sing_class != SING_INESCAPABLE) {
-        mu_e = hierarchy_membership(r_neg(out->manipulability), r_neg(p->escape_w_threshold), p->escape_w_band);
-    }
-    /* Inside the prevention tier, in priority order: S/JVEM on a failing
-     * determinant (the square solve stops at det_min: a hard stop), MJAC (a
-     * joint at its limit stalls the motion, which only self-motion away from
-     * the limit undoes), S/JVEM on joint velocity (soft: the path scaling
-     * keeps velocities legal anyway), escape. Each takes its membership of
-     * what the tiers above leave. */
-    real_t rest = r_sub(R_ONE, mu_inc);
-    add_weight(out->weight, st->idx_fcc_oa, mu_inc);
-    add_weight(out->weight, st->idx_sjvem, r_mul(rest, mu_d));
-    rest = r_mul(rest, r_sub(R_ONE, mu_d));
-    add_weight(out->weight, st->idx_mjac, r_mul(rest, mu_m));
-    rest = r_mul(rest, r_sub(R_ONE, mu_m));
-    add_weight(out->weight, st->idx_sjvem, r_mul(rest, mu_v));
-    rest = r_mul(rest, r_sub(R_ONE, mu_v));
-    add_weight(out->weight, st->idx_escape, r_mul(rest, mu_e));
-    rest = r_mul(rest, r_sub(R_ONE, mu_e));
-    real_t mu_prev = r_sub(R_ONE, r_div(rest, r_max(r_sub(R_ONE, mu_inc), R(1e-6))));
+    real_t rest = rest_inc;
+    bool first = false;
+    bool crisp = crisp_inc;
+    (void)weigh_tier(ctx, st, STRATEGY_TIER_PREVENTION, ms, &rest, &first, &crisp, out);
+    real_t mu_prev = r_sub(R_ONE, r_div(rest, r_max(rest_inc, R(1e-6))));
     add_weight(out->weight, p->free_strategy, rest);
     out->mu_prevention = mu_prev;
-    if (!crisp_inc) {
-        if (r_lt(out->det_square, p->sjvem_det_threshold)) {
-            out->rule = HIER_RULE_SJVEM_DET;
-        } else if (r_lt(out->limit_margin_rad, p->mjac_margin_rad)) {
-            out->rule = HIER_RULE_MJAC_LIMIT;
-        } else if (r_gt(out->velocity_ratio, p->sjvem_velocity_frac)) {
-            out->rule = HIER_RULE_SJVEM_VELOCITY;
-        } else if (p->escape_enable && out->sing_class != SING_INESCAPABLE &&
-                   r_lt(out->manipulability, p->escape_w_threshold)) {
-            out->rule = HIER_RULE_ESCAPE;
-        } else {
-            out->rule = HIER_RULE_FREE;
-        }
+    if (!crisp) {
+        out->rule = HIER_RULE_FREE;
     }
 }
 
-static void weigh_geometric(const strategy_ctx_t *ctx, const hierarchy_state_t *st, real_t mu_inc, bool crisp_inc,
-                            hierarchy_result_t *out)
+static void weigh_geometric(const strategy_ctx_t *ctx, real_t rest_inc, bool crisp_inc, hierarchy_result_t *out)
 {
     const redundancy_params_t *p = ctx->params;
     vec3_t tool = ctx->ks->tool.p;
     vec3_t shoulder = ctx->ks->frame[0].p;
-    real_t rest = r_sub(R_ONE, mu_inc);
-    add_weight(out->weight, st->idx_fcc_oa, mu_inc);
+    real_t rest = rest_inc;
     real_t best_mu = R_ZERO;
     int crisp_region = -1;
     for (int r = 0; r < p->n_regions && r < REDUNDANCY_MAX_REGIONS; r++) {
@@ -440,35 +469,24 @@ hierarchy_error_t hierarchy_select(const strategy_ctx_t *ctx, hierarchy_state_t 
     out->solves = 0;
     out->kinematics_passes = 0;
 
+    out->rule = HIER_RULE_FREE;
+    out->rule_def = NULL;
+    out->rule_strategy = -1;
+
     /* ---- the compared values ---- */
-    real_t mu_t = R_ZERO;
     out->torque_ratio = R_ZERO;
     if (ctx->tau_ext_nm != NULL) {
         for (int i = 0; i < ctx->n; i++) {
             real_t a = r_abs(ctx->tau_ext_nm[i]);
             out->torque_ratio = r_max(out->torque_ratio, r_div(a, p->torque_freeing_max_nm[i]));
-            mu_t = r_max(mu_t, hierarchy_membership(a, p->torque_freeing_max_nm[i], p->torque_band_nm));
         }
     }
-    real_t mu_p = R_ZERO;
     out->proximity_min_m = HIER_FAR_M;
     if (ctx->prox != NULL) {
         int np = ctx->n_prox < STRATEGY_MAX_PROXIMITIES ? ctx->n_prox : STRATEGY_MAX_PROXIMITIES;
         for (int j = 0; j < np; j++) {
-            real_t d = ctx->prox[j].distance_m;
-            out->proximity_min_m = r_min(out->proximity_min_m, d);
-            mu_p = r_max(mu_p, hierarchy_membership(r_neg(d), r_neg(p->proximity_margin_m), p->proximity_band_m));
+            out->proximity_min_m = r_min(out->proximity_min_m, ctx->prox[j].distance_m);
         }
-    }
-    real_t mu_inc = r_max(mu_t, mu_p);
-    out->mu_incident = mu_inc;
-    bool crisp_inc = true;
-    if (r_gt(out->torque_ratio, R_ONE)) {
-        out->rule = HIER_RULE_FCC_TORQUE;
-    } else if (r_lt(out->proximity_min_m, p->proximity_margin_m)) {
-        out->rule = HIER_RULE_FCC_PROXIMITY;
-    } else {
-        crisp_inc = false;
     }
     /* the rate basis q̇ = a + rate·s (two solves for every rate of the cycle), unless the reference
      * search is asked for; the caller may hand it in (redundancy_step does) */
@@ -516,11 +534,17 @@ hierarchy_error_t hierarchy_select(const strategy_ctx_t *ctx, hierarchy_state_t 
     th.w_min = r_mac(R(0.5), p->escape_w_band, p->escape_w_threshold);
     out->sing_class = singularity_classify(ctx->sing, &th);
 
-    /* ---- weights ---- */
+    /* ---- weights: the incident tier's lines (both modes), then the prevention tier or the regions ---- */
+    strategy_measures_t ms = {out->torque_ratio,   out->proximity_min_m, out->velocity_ratio, out->det_square,
+                              out->limit_margin_rad, out->manipulability,  out->sing_class};
+    real_t rest_inc = R_ONE;
+    bool first = true;
+    bool crisp_inc = false;
+    out->mu_incident = weigh_tier(ctx, st, STRATEGY_TIER_INCIDENT, &ms, &rest_inc, &first, &crisp_inc, out);
     if (p->mode == HIER_MODE_GEOMETRIC) {
-        weigh_geometric(ctx, st, mu_inc, crisp_inc, out);
+        weigh_geometric(ctx, rest_inc, crisp_inc, out);
     } else {
-        weigh_rule(ctx, st, mu_inc, crisp_inc, out);
+        weigh_rule(ctx, st, &ms, rest_inc, crisp_inc, out);
     }
     int n_s = strategy_count < STRATEGY_MAX ? strategy_count : STRATEGY_MAX;
     unsigned need_lookahead = 0;

@@ -5,7 +5,8 @@
  *
  * Rule mode (the paper's if-then-else, with MJAC and the escapable-singularity
  * avoidance in the prevention tier; the order inside that tier is ours, see
- * docs/redundancy.md):
+ * docs/redundancy.md). Each line is a trigger declared by its strategy
+ * (strategy.h: tier and order); the paper's strategies make:
  *     if   |τ_ext,i| > T_freeing,i (any i)  or  d_obstacle < margin  → FCC/OA
  *     elif |det J_sq| < det_threshold                               → S/JVEM
  *     elif a joint is closer than mjac_margin to a limit            → MJAC
@@ -56,31 +57,31 @@ typedef enum {
     HIER_ERR_NO_CANDIDATE, /* every candidate's square solve failed */
 } hierarchy_error_t;
 
-/** The crisp rule that fired this cycle (for telemetry). */
-typedef enum {
-    HIER_RULE_FREE = 0,
-    HIER_RULE_FCC_TORQUE,
-    HIER_RULE_FCC_PROXIMITY,
-    HIER_RULE_SJVEM_VELOCITY,
-    HIER_RULE_SJVEM_DET,
-    HIER_RULE_MJAC_LIMIT,
-    HIER_RULE_ESCAPE,
-    HIER_RULE_REGION,
-    HIER_RULE_DEFAULT_POLICY,
-} hierarchy_rule_t;
+/* hierarchy_rule_t, the crisp rule that fired (for telemetry), is in strategy/strategy.h: each
+ * strategy's triggers name the rules they fire. */
+
+#define HIER_MAX_TRIGGERS (STRATEGY_MAX * STRATEGY_MAX_TRIGGERS)
+
+/** One line of the rule: trigger `trigger` of the strategy of table index `strategy`. */
+typedef struct {
+    signed char strategy;
+    signed char trigger;
+} hierarchy_line_t;
 
 /** Memory kept between cycles (caller-owned). */
 typedef struct {
     strategy_state_t s[STRATEGY_MAX];
-    int idx_fcc_oa;
-    int idx_sjvem;
-    int idx_mjac;
-    int idx_escape;
+    /* the triggers of the table in the order the rule takes them (hierarchy_reset): by tier, then order */
+    int n_lines;
+    hierarchy_line_t line[HIER_MAX_TRIGGERS];
 } hierarchy_state_t;
 
 /** One cycle's decision, and the values it compared. */
 typedef struct {
     hierarchy_rule_t rule;
+    const strategy_rule_t *rule_def; /* the declaration of the trigger's rule that fired (name, telemetry id),
+                                        NULL for free / region / default_policy */
+    int rule_strategy;            /* table index of the strategy whose trigger fired, -1 none */
     int active;                   /* strategy with the largest weight */
     int region;                   /* geometric: region of largest membership, -1 none */
     real_t weight[STRATEGY_MAX];  /* blend weights, Σ = 1 */
@@ -107,7 +108,7 @@ typedef struct {
     real_t theta_rate_rad_s;      /* the chosen rate of the fixed joint */
 } hierarchy_result_t;
 
-/** Resets the memory and looks up the paper's strategies in the table. */
+/** Resets the memory and orders the table's triggers: incident tier, then prevention, each by order. */
 void hierarchy_reset(hierarchy_state_t *st);
 
 /** Fuzzy membership of x against threshold with a band (see above), in [0, 1]. */
@@ -149,7 +150,8 @@ bool hierarchy_candidates(const strategy_ctx_t *ctx, real_t lo, real_t hi, int n
 bool hierarchy_candidates_reference(const strategy_ctx_t *ctx, real_t lo, real_t hi, int nc, unsigned lookahead,
                                     strategy_candidate_t *cand, int *kin_passes);
 
-/** A short name of a rule ("free", "fcc_torque", ...). */
+/** A short name of a rule ("free", "fcc_torque", ...: the trigger's declared name; "plugin" for
+ * HIER_RULE_PLUGIN, whose name is out->rule_def->name). */
 const char *hierarchy_rule_name(hierarchy_rule_t r);
 
 /** A constant English text for an error code. */

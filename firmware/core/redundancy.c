@@ -42,28 +42,8 @@ void redundancy_params_default(redundancy_params_t *p)
     p->mode = HIER_MODE_RULE;
     p->free_strategy = strategy_find("ieo");
     p->default_policy = strategy_find("hold");
-    for (int i = 0; i < CHAIN_MAX_JOINTS; i++) {
-        p->torque_freeing_max_nm[i] = R(3.0);
-    }
-    p->torque_band_nm = R(1.0);
-    p->proximity_margin_m = R(0.05);
-    p->proximity_band_m = R(0.02);
-    p->fcc_default_theta_rad = R_ZERO;
-    p->sjvem_velocity_frac = R(0.7);
-    p->sjvem_velocity_band_frac = R(0.2);
-    p->sjvem_det_threshold = R(0.02);
-    p->sjvem_det_band = R(0.01);
-    p->sjvem_det_weight = R(10.0);
-    p->mjac_margin_rad = R(0.3);
-    p->mjac_band_rad = R(0.2);
-    p->ieo_kinetic_weight = R(20.0);
-    p->explicit_amplitude_rad = R(0.3);
-    p->explicit_frequency_hz = R(0.25);
-    p->escape_enable = true;
-    p->escape_w_threshold = R(0.005);
-    p->escape_w_band = R(0.004);
-    p->escape_gain = R(50.0);
-    p->escape_fd_step_rad = R(0.01);
+    /* each strategy's parameters: the defaults its file declares (strategy.h strategy_param_t) */
+    strategy_params_default(p);
     p->limit_velocity_frac = R(0.8);
     p->limit_accel_frac = R(1.0);
     p->limit_position_margin_rad = R(0.02);
@@ -86,19 +66,13 @@ redundancy_error_t redundancy_params_check(const chain_model_t *m, const redunda
               p->candidates >= 3 && p->candidates <= REDUNDANCY_MAX_CANDIDATES && (p->candidates % 2) == 1 &&
               nonneg(p->lookahead_s) && frac(p->fixed_rate_frac) && frac(p->fixed_accel_frac) &&
               pos(p->theta_pre_step_max_rad) && strat_ok(p->free_strategy) && strat_ok(p->default_policy) &&
-              nonneg(p->torque_band_nm) && pos(p->proximity_margin_m) && nonneg(p->proximity_band_m) &&
-              r_isfinite(p->fcc_default_theta_rad) && pos(p->sjvem_velocity_frac) &&
-              nonneg(p->sjvem_velocity_band_frac) && pos(p->sjvem_det_threshold) && nonneg(p->sjvem_det_band) &&
-              nonneg(p->sjvem_det_weight) && nonneg(p->mjac_margin_rad) && nonneg(p->mjac_band_rad) &&
-              nonneg(p->ieo_kinetic_weight) && nonneg(p->explicit_amplitude_rad) &&
-              nonneg(p->explicit_frequency_hz) && nonneg(p->escape_w_threshold) && nonneg(p->escape_w_band) &&
-              nonneg(p->escape_gain) && pos(p->escape_fd_step_rad) && frac(p->limit_velocity_frac) &&
+              frac(p->limit_velocity_frac) &&
               frac(p->limit_accel_frac) && nonneg(p->limit_position_margin_rad) && p->n_regions >= 0 &&
               p->n_regions <= REDUNDANCY_MAX_REGIONS && (p->mode == HIER_MODE_RULE || p->mode == HIER_MODE_GEOMETRIC) &&
               (p->scheme == SCHEME_OPEN_LOOP || p->scheme == SCHEME_CLOSED_LOOP);
-    for (int i = 0; ok && i < m->n_joints; i++) {
-        ok = pos(p->torque_freeing_max_nm[i]);
-    }
+    int bad;
+    /* every strategy's parameters against the ranges its file declares */
+    ok = ok && strategy_params_check(p, m->n_joints, &bad);
     for (int r = 0; ok && r < p->n_regions; r++) {
         ok = strat_ok(p->region[r].policy) && nonneg(p->region[r].band_m);
     }

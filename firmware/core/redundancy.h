@@ -120,7 +120,8 @@ typedef struct {
 redundancy_scale_t redundancy_path_scale(const chain_model_t *m, const redundancy_params_t *p, const real_t *q,
                                          const real_t *c, const real_t *b, const real_t *qd_prev);
 
-/** Checks params against the model (joint counts, ranges, positive gains). RED_OK or RED_ERR_BAD_INPUT. */
+/** Checks params against the model (joint counts, ranges, positive gains; each strategy's parameters against
+ * the ranges its file declares, strategy_params_check). RED_OK or RED_ERR_BAD_INPUT. */
 redundancy_error_t redundancy_params_check(const chain_model_t *m, const redundancy_params_t *p);
 
 /** Starts from joint positions q0 (rad) at rest, path time 0. */

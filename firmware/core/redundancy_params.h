@@ -1,7 +1,9 @@
 /*
  * redundancy_params.h - every threshold, gain and band of the redundancy
  * resolution (Lau & Wai 2002 §3; Jeong & Lee 2022 escapable singularities),
- * as one plain struct the core takes. Filled by
+ * as one plain struct the core takes. Each strategy declares its own
+ * parameters (key, unit, default, range, and which field or slot holds the
+ * value: strategy/strategy.h strategy_param_t). Filled by
  * firmware/config/controller_config.c from config/controllers/<name>.ini, or
  * by redundancy_params_default() (the values of config/controllers/default.ini).
  *
@@ -19,6 +21,8 @@
 
 #define REDUNDANCY_MAX_REGIONS 8
 #define REDUNDANCY_MAX_CANDIDATES 15
+#define STRATEGY_MAX 12 /* strategies the table may hold */
+#define STRATEGY_PARAM_SLOTS 6 /* values in a strategy's own parameter block (strategy.h) */
 
 /** The paper's Fig. 2 (open loop) and Fig. 3 (closed loop). */
 typedef enum {
@@ -113,6 +117,10 @@ typedef struct {
     real_t limit_velocity_frac;   /* |q̇_i| <= this · qd_max_i */
     real_t limit_accel_frac;      /* |q̈_i| <= this · qdd_max_i */
     real_t limit_position_margin_rad; /* stay this far inside [q_min, q_max] */
+
+    /* ---- the own parameter block of each strategy, by table index (strategy.h strategy_param_t: the
+     * parameters a strategy declares with slot >= 0; the paper's strategies use the named fields above) */
+    real_t strategy_param[STRATEGY_MAX][STRATEGY_PARAM_SLOTS];
 
     /* ---- workspace regions (geometric mode) ---- */
     int n_regions;

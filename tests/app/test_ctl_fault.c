@@ -71,6 +71,45 @@ static void test_telemetry_mapping(void **state)
     assert_int_equal(ctl_telem_state(SUP_ESTOP), ARMLCM_CONTROLLER_STATUS_T_STATE_ESTOP);
     assert_int_equal(ctl_telem_strategy(-1), ARMLCM_STRATEGY_TELEMETRY_T_STRATEGY_NONE);
     assert_int_equal(ctl_telem_rule(HIER_RULE_MJAC_LIMIT), ARMLCM_STRATEGY_TELEMETRY_T_RULE_JOINT_LIMIT);
+    /* each strategy's declared telemetry id is the LCM type's (escape no longer reported as S/JVEM) */
+    assert_int_equal(ctl_telem_strategy(strategy_find("fcc_oa")), ARMLCM_STRATEGY_TELEMETRY_T_STRATEGY_FCC_OA);
+    assert_int_equal(ctl_telem_strategy(strategy_find("sjvem")), ARMLCM_STRATEGY_TELEMETRY_T_STRATEGY_SJVEM);
+    assert_int_equal(ctl_telem_strategy(strategy_find("mjac")), ARMLCM_STRATEGY_TELEMETRY_T_STRATEGY_MJAC);
+    assert_int_equal(ctl_telem_strategy(strategy_find("ieo")), ARMLCM_STRATEGY_TELEMETRY_T_STRATEGY_IEO);
+    assert_int_equal(ctl_telem_strategy(strategy_find("explicit")), ARMLCM_STRATEGY_TELEMETRY_T_STRATEGY_EXPLICIT);
+    assert_int_equal(ctl_telem_strategy(strategy_find("hold")), ARMLCM_STRATEGY_TELEMETRY_T_STRATEGY_FIXED);
+    assert_int_equal(ctl_telem_strategy(strategy_find("escape")), ARMLCM_STRATEGY_TELEMETRY_T_STRATEGY_ESCAPE);
+    assert_int_equal(ctl_telem_n_strategies(), ARMLCM_STRATEGY_TELEMETRY_T_STRATEGY_ESCAPE + 1);
+    assert_int_equal(ctl_telem_rule(HIER_RULE_ESCAPE), ARMLCM_STRATEGY_TELEMETRY_T_RULE_SINGULARITY);
+    assert_int_equal(ctl_telem_rule(HIER_RULE_FCC_PROXIMITY), ARMLCM_STRATEGY_TELEMETRY_T_RULE_OBSTACLE);
+    assert_int_equal(ctl_telem_rule(HIER_RULE_DEFAULT_POLICY), ARMLCM_STRATEGY_TELEMETRY_T_RULE_REGION);
+    /* the one policy enumeration: names from the table, ids those of cartesian_goal_t */
+    static const struct {
+        const char *name;
+        int id;
+    } pol[] = {
+        {"hierarchy", ARMLCM_CARTESIAN_GOAL_T_POLICY_HIERARCHY},
+        {"fixed", ARMLCM_CARTESIAN_GOAL_T_POLICY_FIXED},
+        {"sine", ARMLCM_CARTESIAN_GOAL_T_POLICY_SINE},
+        {"regions", ARMLCM_CARTESIAN_GOAL_T_POLICY_REGIONS},
+        {"fcc_oa", ARMLCM_CARTESIAN_GOAL_T_POLICY_FCC_OA},
+        {"sjvem", ARMLCM_CARTESIAN_GOAL_T_POLICY_SJVEM},
+        {"mjac", ARMLCM_CARTESIAN_GOAL_T_POLICY_MJAC},
+        {"ieo", ARMLCM_CARTESIAN_GOAL_T_POLICY_IEO},
+    };
+    for (unsigned i = 0; i < sizeof pol / sizeof pol[0]; i++) {
+        assert_int_equal(strategy_policy_find(pol[i].name), pol[i].id);
+        assert_string_equal(strategy_policy_name(pol[i].id), pol[i].name);
+    }
+    assert_int_equal(APP_POLICY_HIERARCHY, ARMLCM_CARTESIAN_GOAL_T_POLICY_HIERARCHY);
+    assert_int_equal(APP_POLICY_FIXED, strategy_policy_find("fixed"));
+    assert_int_equal(APP_POLICY_SINE, strategy_policy_find("sine"));
+    assert_int_equal(APP_POLICY_REGIONS, ARMLCM_CARTESIAN_GOAL_T_POLICY_REGIONS);
+    assert_int_equal(strategy_policy_strategy(APP_POLICY_FIXED), strategy_find("hold"));
+    assert_int_equal(strategy_policy_strategy(APP_POLICY_SINE), strategy_find("explicit"));
+    assert_int_equal(strategy_policy_strategy(APP_POLICY_HIERARCHY), -1);
+    assert_int_equal(strategy_policy_find("escape"), -1); /* not a goal policy */
+    assert_null(strategy_policy_name(8));
     /* the bus state: the worse of the Puck link and the CAN controller's error state */
     assert_int_equal(ctl_telem_bus_state(WAM_LINK_OK, CAN_STATE_ERROR_ACTIVE), ARMLCM_CAN_STATS_T_BUS_ACTIVE);
     assert_int_equal(ctl_telem_bus_state(WAM_LINK_OK, CAN_STATE_ERROR_WARNING), ARMLCM_CAN_STATS_T_BUS_WARNING);

@@ -171,7 +171,7 @@ static void test_speed_limit_from_config(void **state)
     memcpy(sg.target_m, p, sizeof sg.target_m);
     sg.speed_m_s = 0.5;
     sg.loop = SCN_LOOP_CLOSED;
-    sg.policy = SCN_POLICY_HIERARCHY;
+    sg.policy = STRATEGY_POLICY_HIERARCHY;
     app_goal_t gs;
     ctl_goal_from_scenario(&sg, 6, &gs);
     assert_int_equal(app_ctl_post_goal(&fx.a, &gs, why_scn, sizeof why_scn), -1);

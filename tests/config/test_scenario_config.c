@@ -5,6 +5,7 @@
 #include "cfg_text.h"
 #include "kinematics.h"
 #include "scenario_config.h"
+#include "strategy/strategy.h"
 #include "test_support.h"
 
 static const char *const base_text =
@@ -30,7 +31,8 @@ static void test_loads_every_field(void **state)
     assert_near(s.base_xyz_m[2], 0.346, 0);
     assert_int_equal(s.n_goals, 1);
     assert_int_equal(s.goal[0].loop, SCN_LOOP_OPEN);
-    assert_int_equal(s.goal[0].policy, SCN_POLICY_SINE);
+    assert_int_equal(s.goal[0].policy, strategy_policy_find("sine"));
+    assert_int_equal(s.goal[0].policy, 2); /* cartesian_goal_t POLICY_SINE: the wire id stays */
     assert_near(s.goal[0].sine_period_s, 2.0, 0);
     assert_int_equal(s.goal[0].fixed_joint, 3);
     assert_int_equal(s.n_q, 4);

@@ -10,6 +10,7 @@
 
 #include "fuzz_support.h"
 #include "scenario_config.h"
+#include "strategy/strategy.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
@@ -57,7 +58,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             CHECK(finite_n(g->start_m, 3) && finite_n(g->target_m, 3));
             CHECK(isfinite(g->speed_m_s) && g->speed_m_s > 0);
             CHECK(g->loop == SCN_LOOP_OPEN || g->loop == SCN_LOOP_CLOSED);
-            CHECK((int)g->policy >= SCN_POLICY_HIERARCHY && g->policy <= SCN_POLICY_IEO);
+            CHECK(strategy_policy_name(g->policy) != NULL);
             CHECK(g->fixed_joint >= 0 && g->fixed_joint <= CHAIN_MAX_JOINTS);
             CHECK(isfinite(g->sine_amplitude_rad) && isfinite(g->sine_period_s));
         }

@@ -4,7 +4,7 @@
  *   armcmd [OPTIONS] enable|idle|home|estop|reset
  *   armcmd [OPTIONS] goal --to X,Y,Z [--from X,Y,Z] [--quat W,X,Y,Z] [--speed M_S] [--angular-speed RAD_S]
  *          [--frame base|world|tool] [--loop open|closed] [--fixed-joint N]
- *          [--policy hierarchy|fixed|sine|regions|fcc_oa|sjvem|mjac|ieo]
+ *          [--policy NAME]   (hierarchy, regions, or a strategy's policy: strategy_policy_find)
  *          [--sine AMPLITUDE_RAD,PERIOD_S] [--id N]
  *   armcmd [OPTIONS] hold
  *   armcmd [OPTIONS] pelvis hold|auto|X,Y,Z [--speed M_S]
@@ -38,6 +38,7 @@
 #include "goal_config.h"
 #include "lcm_link.h"
 #include "scene_obstacles.h"
+#include "strategy/strategy.h"
 
 #define BUF_MAX 4096
 
@@ -95,7 +96,8 @@ static const opt_t opts[N_OPTS] = {
     [O_FIXED_JOINT] = {"--fixed-joint", "N", V_GOAL,
                        "goal: index of the joint held fixed, 0..joints-1 (-1 = the controller's, default)"},
     [O_POLICY] = {"--policy", "NAME", V_GOAL,
-                  "goal: hierarchy|fixed|sine|regions|fcc_oa|sjvem|mjac|ieo (default hierarchy)"},
+                  "goal: hierarchy, regions or a strategy's policy (fixed, sine, ...: the strategy table; default "
+                  "hierarchy)"},
     [O_SINE] = {"--sine", "AMP_RAD,PERIOD_S", V_GOAL, "goal, policy sine: amplitude (rad) and period (s, > 0)"},
     [O_ID] = {"--id", "N", V_GOAL | V_SCENE, "goal, scene: id, integer 0..2147483647 (default from the clock)"},
 };
@@ -204,7 +206,6 @@ int main(int argc, char **argv)
     static const char *const cmds[] = {"", "enable", "idle", "home", "estop", "reset"};
     static const char *const frames[] = {"base", "world", "tool"};
     static const char *const loops[] = {"open", "closed"};
-    static const char *const policies[] = {"hierarchy", "fixed", "sine", "regions", "fcc_oa", "sjvem", "mjac", "ieo"};
     lcm_link_config_t cfg;
     unsigned char buf[BUF_MAX];
     const char *verb = NULL;
@@ -361,8 +362,17 @@ int main(int argc, char **argv)
             g.loop = (int8_t)k;
         }
         if (given[O_POLICY]) {
-            if ((k = lookup(val[O_POLICY], policies, 8)) < 0) {
-                return bad_opt(O_POLICY, "'%s' is not a policy", val[O_POLICY]);
+            if ((k = strategy_policy_find(val[O_POLICY])) < 0) {
+                char msg[200] = "'%s' is not a policy (";
+                for (int id = 0, nn = 0; id < STRATEGY_POLICY_MAX; id++) {
+                    const char *pn = strategy_policy_name(id); /* the names the strategy table gives */
+                    size_t u = strlen(msg);
+                    if (pn != NULL) {
+                        snprintf(msg + u, sizeof msg - u, "%s%s", nn++ > 0 ? " " : "", pn);
+                    }
+                }
+                strncat(msg, ")", sizeof msg - strlen(msg) - 1);
+                return bad_opt(O_POLICY, msg, val[O_POLICY]);
             }
             g.policy = (int8_t)k;
         }

@@ -26,10 +26,24 @@ static real_t explicit_cost(const strategy_state_t *s, const strategy_ctx_t *ctx
     return r_sq(r_div(r_sub(c->q_h[ctx->k - 1], target), scale));
 }
 
+/* Defaults = config/controllers/default.ini; a goal of policy sine sets both (app_ctl.c). */
+static const strategy_param_t explicit_params[] = {
+    STRATEGY_PARAM_FIELD("amplitude_rad", "rad", STRATEGY_PARAM_REAL, 0.3, STRATEGY_NONNEG, explicit_amplitude_rad),
+    STRATEGY_PARAM_FIELD("frequency_hz", "Hz", STRATEGY_PARAM_REAL, 0.25, STRATEGY_NONNEG, explicit_frequency_hz),
+};
+
 const strategy_t strategy_explicit = {
     .name = "explicit",
     .needs = 0,
     .init = explicit_init,
     .prepare = NULL,
     .cost = explicit_cost,
+    .param = explicit_params,
+    .n_param = (int)(sizeof explicit_params / sizeof explicit_params[0]),
+    .tier = STRATEGY_TIER_POLICY,
+    .trigger = NULL,
+    .n_trigger = 0,
+    .telemetry_id = 4,     /* strategy_telemetry_t STRATEGY_EXPLICIT */
+    .policy_id = 2,        /* cartesian_goal_t POLICY_SINE */
+    .policy_name = "sine", /* the paper's Policy 2 */
 };

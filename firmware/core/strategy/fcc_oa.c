@@ -47,10 +47,57 @@ static real_t fcc_oa_cost(const strategy_state_t *s, const strategy_ctx_t *ctx, 
     return r_add(cost, r_mul(R(0.01), r_sq(e)));
 }
 
+/* The incident: the largest membership of an external torque over its freeing threshold or of a link
+ * closer to an obstacle than the margin; the torque's crisp rule before the proximity's. */
+static real_t fcc_oa_trigger(const strategy_ctx_t *ctx, const strategy_measures_t *m, const real_t *own, int *fired)
+{
+    (void)own;
+    const redundancy_params_t *p = ctx->params;
+    real_t mu_t = R_ZERO;
+    if (ctx->tau_ext_nm != NULL) {
+        for (int i = 0; i < ctx->n; i++) {
+            real_t a = r_abs(ctx->tau_ext_nm[i]);
+            mu_t = r_max(mu_t, strategy_membership(a, p->torque_freeing_max_nm[i], p->torque_band_nm));
+        }
+    }
+    real_t mu_p = R_ZERO;
+    if (ctx->prox != NULL) {
+        int np = ctx->n_prox < STRATEGY_MAX_PROXIMITIES ? ctx->n_prox : STRATEGY_MAX_PROXIMITIES;
+        for (int j = 0; j < np; j++) {
+            real_t d = ctx->prox[j].distance_m;
+            mu_p = r_max(mu_p, strategy_membership(r_neg(d), r_neg(p->proximity_margin_m), p->proximity_band_m));
+        }
+    }
+    *fired = r_gt(m->torque_ratio, R_ONE) ? 0 : (r_lt(m->proximity_min_m, p->proximity_margin_m) ? 1 : -1);
+    return r_max(mu_t, mu_p);
+}
+
+/* Defaults = config/controllers/default.ini; the paper gives no numbers (docs/redundancy.md). */
+static const strategy_param_t fcc_oa_params[] = {
+    STRATEGY_PARAM_FIELD("torque_freeing_max_nm", "N m", STRATEGY_PARAM_PER_JOINT, 3.0, STRATEGY_POSITIVE,
+                         torque_freeing_max_nm),
+    STRATEGY_PARAM_FIELD("torque_band_nm", "N m", STRATEGY_PARAM_REAL, 1.0, STRATEGY_NONNEG, torque_band_nm),
+    STRATEGY_PARAM_FIELD("proximity_margin_m", "m", STRATEGY_PARAM_REAL, 0.05, STRATEGY_POSITIVE, proximity_margin_m),
+    STRATEGY_PARAM_FIELD("proximity_band_m", "m", STRATEGY_PARAM_REAL, 0.02, STRATEGY_NONNEG, proximity_band_m),
+    STRATEGY_PARAM_FIELD("default_theta_rad", "rad", STRATEGY_PARAM_REAL, 0.0, STRATEGY_ANY, fcc_default_theta_rad),
+};
+
+static const strategy_trigger_t fcc_oa_triggers[] = {
+    {10, {{HIER_RULE_FCC_TORQUE, "fcc_torque", 1}, {HIER_RULE_FCC_PROXIMITY, "fcc_proximity", 2}}, fcc_oa_trigger},
+};
+
 const strategy_t strategy_fcc_oa = {
     .name = "fcc_oa",
     .needs = 0,
     .init = NULL,
     .prepare = NULL,
     .cost = fcc_oa_cost,
+    .param = fcc_oa_params,
+    .n_param = (int)(sizeof fcc_oa_params / sizeof fcc_oa_params[0]),
+    .tier = STRATEGY_TIER_INCIDENT,
+    .trigger = fcc_oa_triggers,
+    .n_trigger = 1,
+    .telemetry_id = 0, /* strategy_telemetry_t STRATEGY_FCC_OA */
+    .policy_id = 4,    /* cartesian_goal_t POLICY_FCC_OA */
+    .policy_name = NULL,
 };

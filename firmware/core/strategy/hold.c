@@ -20,4 +20,12 @@ const strategy_t strategy_hold = {
     .init = NULL,
     .prepare = NULL,
     .cost = hold_cost,
+    .param = NULL,
+    .n_param = 0,
+    .tier = STRATEGY_TIER_POLICY,
+    .trigger = NULL,
+    .n_trigger = 0,
+    .telemetry_id = 5,      /* strategy_telemetry_t STRATEGY_FIXED */
+    .policy_id = 1,         /* cartesian_goal_t POLICY_FIXED */
+    .policy_name = "fixed", /* the paper's Policy 1 */
 };

@@ -84,10 +84,23 @@ static real_t ieo_cost(const strategy_state_t *s, const strategy_ctx_t *ctx, con
     return r_add(u, r_mul(ctx->params->ieo_kinetic_weight, t));
 }
 
+/* Default = config/controllers/default.ini (docs/redundancy.md). */
+static const strategy_param_t ieo_params[] = {
+    STRATEGY_PARAM_FIELD("kinetic_weight", "1", STRATEGY_PARAM_REAL, 20.0, STRATEGY_NONNEG, ieo_kinetic_weight),
+};
+
 const strategy_t strategy_ieo = {
     .name = "ieo",
     .needs = STRATEGY_NEEDS_POTENTIAL,
     .init = NULL,
     .prepare = ieo_prepare,
     .cost = ieo_cost,
+    .param = ieo_params,
+    .n_param = 1,
+    .tier = STRATEGY_TIER_POLICY, /* the free-motion tier: params->free_strategy */
+    .trigger = NULL,
+    .n_trigger = 0,
+    .telemetry_id = 3, /* strategy_telemetry_t STRATEGY_IEO */
+    .policy_id = 7,    /* cartesian_goal_t POLICY_IEO */
+    .policy_name = NULL,
 };

@@ -60,6 +60,26 @@ static void mjac_costs(const strategy_state_t *s, const strategy_ctx_t *ctx, con
     }
 }
 
+/* The second line of the prevention tier: a joint closer than mjac_margin_rad to a limit (a joint at its
+ * limit stalls the motion, which only self-motion away from the limit undoes). */
+static real_t mjac_trigger(const strategy_ctx_t *ctx, const strategy_measures_t *m, const real_t *own, int *fired)
+{
+    (void)own;
+    const redundancy_params_t *p = ctx->params;
+    *fired = r_lt(m->limit_margin_rad, p->mjac_margin_rad) ? 0 : -1;
+    return strategy_membership(r_neg(m->limit_margin_rad), r_neg(p->mjac_margin_rad), p->mjac_band_rad);
+}
+
+/* Defaults = config/controllers/default.ini (docs/redundancy.md). */
+static const strategy_param_t mjac_params[] = {
+    STRATEGY_PARAM_FIELD("margin_rad", "rad", STRATEGY_PARAM_REAL, 0.3, STRATEGY_NONNEG, mjac_margin_rad),
+    STRATEGY_PARAM_FIELD("band_rad", "rad", STRATEGY_PARAM_REAL, 0.2, STRATEGY_NONNEG, mjac_band_rad),
+};
+
+static const strategy_trigger_t mjac_triggers[] = {
+    {20, {{HIER_RULE_MJAC_LIMIT, "mjac_limit", 5}, {HIER_RULE_FREE, NULL, 0}}, mjac_trigger},
+};
+
 const strategy_t strategy_mjac = {
     .name = "mjac",
     .needs = 0,
@@ -67,4 +87,12 @@ const strategy_t strategy_mjac = {
     .prepare = NULL,
     .cost = mjac_cost,
     .costs = mjac_costs,
+    .param = mjac_params,
+    .n_param = (int)(sizeof mjac_params / sizeof mjac_params[0]),
+    .tier = STRATEGY_TIER_PREVENTION,
+    .trigger = mjac_triggers,
+    .n_trigger = 1,
+    .telemetry_id = 2, /* strategy_telemetry_t STRATEGY_MJAC */
+    .policy_id = 6,    /* cartesian_goal_t POLICY_MJAC */
+    .policy_name = NULL,
 };

@@ -52,6 +52,42 @@ static void sjvem_costs(const strategy_state_t *s, const strategy_ctx_t *ctx, co
     }
 }
 
+/* Two lines of the prevention tier: the square Jacobian's determinant under its threshold (first: the
+ * square solve stops at det_min, a hard stop) and a joint rate over θ̇_s (third, after MJAC: the path
+ * scaling keeps velocities legal anyway). The determinant is "bad" when small: −|det| against −threshold. */
+static real_t sjvem_det_trigger(const strategy_ctx_t *ctx, const strategy_measures_t *m, const real_t *own,
+                                int *fired)
+{
+    (void)own;
+    const redundancy_params_t *p = ctx->params;
+    *fired = r_lt(m->det_square, p->sjvem_det_threshold) ? 0 : -1;
+    return strategy_membership(r_neg(m->det_square), r_neg(p->sjvem_det_threshold), p->sjvem_det_band);
+}
+
+static real_t sjvem_velocity_trigger(const strategy_ctx_t *ctx, const strategy_measures_t *m, const real_t *own,
+                                     int *fired)
+{
+    (void)own;
+    const redundancy_params_t *p = ctx->params;
+    *fired = r_gt(m->velocity_ratio, p->sjvem_velocity_frac) ? 0 : -1;
+    return strategy_membership(m->velocity_ratio, p->sjvem_velocity_frac, p->sjvem_velocity_band_frac);
+}
+
+/* Defaults = config/controllers/default.ini (docs/redundancy.md). */
+static const strategy_param_t sjvem_params[] = {
+    STRATEGY_PARAM_FIELD("velocity_frac", "1", STRATEGY_PARAM_REAL, 0.7, STRATEGY_POSITIVE, sjvem_velocity_frac),
+    STRATEGY_PARAM_FIELD("velocity_band_frac", "1", STRATEGY_PARAM_REAL, 0.2, STRATEGY_NONNEG,
+                         sjvem_velocity_band_frac),
+    STRATEGY_PARAM_FIELD("det_threshold", "m^3", STRATEGY_PARAM_REAL, 0.02, STRATEGY_POSITIVE, sjvem_det_threshold),
+    STRATEGY_PARAM_FIELD("det_band", "m^3", STRATEGY_PARAM_REAL, 0.01, STRATEGY_NONNEG, sjvem_det_band),
+    STRATEGY_PARAM_FIELD("det_weight", "1", STRATEGY_PARAM_REAL, 10.0, STRATEGY_NONNEG, sjvem_det_weight),
+};
+
+static const strategy_trigger_t sjvem_triggers[] = {
+    {10, {{HIER_RULE_SJVEM_DET, "sjvem_det", 4}, {HIER_RULE_FREE, NULL, 0}}, sjvem_det_trigger},
+    {30, {{HIER_RULE_SJVEM_VELOCITY, "sjvem_velocity", 3}, {HIER_RULE_FREE, NULL, 0}}, sjvem_velocity_trigger},
+};
+
 const strategy_t strategy_sjvem = {
     .name = "sjvem",
     .needs = STRATEGY_NEEDS_DET,
@@ -59,4 +95,12 @@ const strategy_t strategy_sjvem = {
     .prepare = NULL,
     .cost = sjvem_cost,
     .costs = sjvem_costs,
+    .param = sjvem_params,
+    .n_param = (int)(sizeof sjvem_params / sizeof sjvem_params[0]),
+    .tier = STRATEGY_TIER_PREVENTION,
+    .trigger = sjvem_triggers,
+    .n_trigger = 2,
+    .telemetry_id = 1, /* strategy_telemetry_t STRATEGY_SJVEM */
+    .policy_id = 5,    /* cartesian_goal_t POLICY_SJVEM */
+    .policy_name = NULL,
 };

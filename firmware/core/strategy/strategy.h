@@ -15,14 +15,23 @@
  * through the best three), and the hierarchy blends the strategies' rates by
  * their fuzzy weights. θ_pre = θ_k + θ̇_k·Δt.
  *
+ * A strategy is a whole plug-in: its file declares, beside its cost, its
+ * parameters (config key in the section [<name>], unit, default, range, and
+ * where the value lives), its tier and the triggers that weigh it in the
+ * hierarchy, its telemetry id and the goal policy that forces it. The
+ * defaults (redundancy_params_default), the range check
+ * (redundancy_params_check), the controller config loader and the
+ * telemetry read those declarations; nothing else names the strategy.
  * Adding a strategy: one file strategy/<name>.c defining
  * `const strategy_t strategy_<name>` and one line X(<name>) in
- * strategy_table.c's STRATEGY_LIST (which declares and registers it).
+ * strategy_table.c's STRATEGY_LIST (which declares and registers it); the
+ * checklist is in docs/redundancy.md, "Adding a strategy".
  */
 #ifndef ARM_STRATEGY_H
 #define ARM_STRATEGY_H
 
 #include <stdbool.h>
+#include <stddef.h>
 
 #include "chain.h"
 #include "kinematics.h"
@@ -30,7 +39,6 @@
 #include "singularity.h"
 #include "square_solve.h"
 
-#define STRATEGY_MAX 12
 #define STRATEGY_MAX_PROXIMITIES 8
 
 /** One link–obstacle proximity, computed outside the core (libccd in the Linux app). */
@@ -87,6 +95,8 @@ typedef struct {
     real_t coef[3];       /* per-cycle coefficients of a cost quadratic in the rate (prepare()) */
     bool has_coef;        /* coef is valid this cycle */
     bool active;
+    int self;             /* the strategy's table index (hierarchy_reset): its own parameter block is
+                             ctx->params->strategy_param[self] */
 } strategy_state_t;
 
 /** Needs flags. */
@@ -94,6 +104,112 @@ typedef struct {
 #define STRATEGY_NEEDS_DET 4u       /* det_h of every candidate */
 #define STRATEGY_NEEDS_LOOKAHEAD (STRATEGY_NEEDS_POTENTIAL | STRATEGY_NEEDS_DET)
 #define STRATEGY_PREPARE_PASS 2u    /* prepare() spends one kinematics pass (counted in the telemetry) */
+
+/* ---- what a strategy declares besides its cost ---- */
+
+/** How many values a parameter holds. */
+typedef enum {
+    STRATEGY_PARAM_REAL = 0,  /* one real_t */
+    STRATEGY_PARAM_PER_JOINT, /* real_t[CHAIN_MAX_JOINTS]; the config gives one value for all joints, or one per
+                                 joint (the last repeated) */
+    STRATEGY_PARAM_BOOL,      /* one bool (default: def > 0) */
+} strategy_param_kind_t;
+
+/** Range flags of a parameter (none: any finite value). */
+#define STRATEGY_RANGE_MIN 1u      /* x >= min */
+#define STRATEGY_RANGE_MIN_OPEN 2u /* x > min */
+#define STRATEGY_RANGE_MAX 4u      /* x <= max */
+
+/** Parameters one strategy may declare. */
+#define STRATEGY_MAX_PARAMS 12
+
+/**
+ * One parameter: the config key `key` of the section [<strategy name>], its
+ * unit, default and range, and where the value lives: slot >= 0 is the index
+ * in the strategy's own block (params->strategy_param[table index][slot],
+ * a new strategy's place); slot < 0 means the byte offset `offset` of a
+ * named field of redundancy_params_t (the paper's strategies, whose fields
+ * other modules read by name).
+ */
+typedef struct {
+    const char *key;
+    const char *unit;
+    strategy_param_kind_t kind;
+    real_t def;
+    real_t min;
+    real_t max;
+    unsigned range; /* STRATEGY_RANGE_* */
+    int slot;
+    size_t offset;
+} strategy_param_t;
+
+/* Ranges, for the declarations below: min, max and flags. */
+#define STRATEGY_ANY R_INIT(0.0), R_INIT(0.0), 0u                        /* any finite value */
+#define STRATEGY_NONNEG R_INIT(0.0), R_INIT(0.0), STRATEGY_RANGE_MIN     /* >= 0 */
+#define STRATEGY_POSITIVE R_INIT(0.0), R_INIT(0.0), STRATEGY_RANGE_MIN_OPEN /* > 0 */
+#define STRATEGY_BETWEEN(lo, hi) R_INIT(lo), R_INIT(hi), (STRATEGY_RANGE_MIN | STRATEGY_RANGE_MAX) /* [lo, hi] */
+
+/** A parameter kept in the named field `field` of redundancy_params_t (def: a number; range: above). */
+#define STRATEGY_PARAM_FIELD(key, unit, kind, def, range, field) \
+    {key, unit, kind, R_INIT(def), range, -1, offsetof(redundancy_params_t, field)}
+/** A real parameter kept in slot `slot` of the strategy's own block. */
+#define STRATEGY_PARAM_SLOT(key, unit, def, range, slot) {key, unit, STRATEGY_PARAM_REAL, R_INIT(def), range, slot, 0}
+
+/** Where a strategy is weighed (hierarchy.h). */
+typedef enum {
+    STRATEGY_TIER_INCIDENT = 0,   /* incident handler: its triggers take their weight first, in both modes */
+    STRATEGY_TIER_PREVENTION = 1, /* prevention: its triggers take what the incident tier leaves (rule mode) */
+    STRATEGY_TIER_POLICY = 2,     /* no trigger: chosen as the free strategy, a region's or the default policy,
+                                     or forced by a goal */
+} strategy_tier_t;
+
+/** The crisp rules of the hierarchy (telemetry); each trigger names the ones it fires. */
+typedef enum {
+    HIER_RULE_FREE = 0,
+    HIER_RULE_FCC_TORQUE,
+    HIER_RULE_FCC_PROXIMITY,
+    HIER_RULE_SJVEM_VELOCITY,
+    HIER_RULE_SJVEM_DET,
+    HIER_RULE_MJAC_LIMIT,
+    HIER_RULE_ESCAPE,
+    HIER_RULE_REGION,
+    HIER_RULE_DEFAULT_POLICY,
+    HIER_RULE_PLUGIN, /* a rule of a strategy added later: its name and ids are in the trigger's strategy_rule_t */
+} hierarchy_rule_t;
+
+/** The values the hierarchy compares each cycle (hierarchy_result_t has the same, for telemetry). */
+typedef struct {
+    real_t torque_ratio;     /* max_i |τ_ext,i| / T_freeing,i */
+    real_t proximity_min_m;  /* smallest link–obstacle distance (m); large if none */
+    real_t velocity_ratio;   /* max_i |q̇_i|/q̇max_i with the fixed joint's rate unchanged */
+    real_t det_square;       /* |det J_sq| */
+    real_t limit_margin_rad; /* smallest distance of a joint to a limit (rad) */
+    real_t manipulability;   /* w */
+    sing_class_t sing_class;
+} strategy_measures_t;
+
+/** One crisp rule a trigger fires. */
+typedef struct {
+    hierarchy_rule_t rule; /* HIER_RULE_PLUGIN for a rule not in the enum */
+    const char *name;      /* telemetry / log name ("sjvem_det") */
+    int telemetry_rule;    /* strategy_telemetry_t RULE_* id */
+} strategy_rule_t;
+
+#define STRATEGY_MAX_TRIGGERS 2 /* per strategy */
+#define STRATEGY_TRIGGER_RULES 2
+
+/**
+ * One line of the hierarchy's rule: the strategy's membership this cycle in
+ * [0, 1] (hierarchy_membership of a compared value against a threshold with
+ * a band), and in *fired the index in rules[] of the crisp rule that fires,
+ * or -1. own is the strategy's own parameter block. Triggers of a tier are
+ * taken in increasing order (the paper's strategies use 10, 20, 30, 40).
+ */
+typedef struct {
+    int order;
+    strategy_rule_t rules[STRATEGY_TRIGGER_RULES];
+    real_t (*membership)(const strategy_ctx_t *ctx, const strategy_measures_t *m, const real_t *own, int *fired);
+} strategy_trigger_t;
 
 typedef struct {
     const char *name;
@@ -111,6 +227,18 @@ typedef struct {
      */
     void (*costs)(const strategy_state_t *s, const strategy_ctx_t *ctx, const strategy_candidate_t *c, int nc,
                   real_t *cost_out);
+    /** Its parameters (n_param <= STRATEGY_MAX_PARAMS; config section [name]). */
+    const strategy_param_t *param;
+    int n_param;
+    strategy_tier_t tier;
+    /** Its lines in the hierarchy's rule (n_trigger <= STRATEGY_MAX_TRIGGERS; none in STRATEGY_TIER_POLICY). */
+    const strategy_trigger_t *trigger;
+    int n_trigger;
+    /** Its id in strategy_telemetry_t (STRATEGY_*, 0..MAX_STRATEGIES-1, each strategy its own). */
+    int telemetry_id;
+    /** The goal policy forcing it (cartesian_goal_t POLICY_*), or -1; and the policy's name (NULL: name). */
+    int policy_id;
+    const char *policy_name;
 } strategy_t;
 
 /** The table (strategy_table.c) and its length. */
@@ -119,6 +247,56 @@ extern const int strategy_count;
 
 /** Index of the strategy called name in the table, or -1. */
 int strategy_find(const char *name);
+
+/* ---- goal policies: the two hierarchy modes, then one per strategy that declares a policy_id ---- */
+#define STRATEGY_POLICY_HIERARCHY 0 /* the rule-mode hierarchy (cartesian_goal_t POLICY_HIERARCHY) */
+#define STRATEGY_POLICY_REGIONS 3   /* the geometric hierarchy over config's regions (POLICY_REGIONS) */
+#define STRATEGY_POLICY_MAX 16      /* policy ids are 0..STRATEGY_POLICY_MAX-1 */
+
+/** The policy id called name ("hierarchy", "regions", or a strategy's policy name), or -1. */
+int strategy_policy_find(const char *name);
+
+/** The name of policy id, or NULL when no policy has it. */
+const char *strategy_policy_name(int id);
+
+/** The table index of the strategy policy id forces, or -1 (a hierarchy mode, or no such policy). */
+int strategy_policy_strategy(int id);
+
+/* ---- a strategy's parameters, for the defaults, the check and the loaders ---- */
+
+/** The value of parameter d of strategy idx in p (element j of a per-joint one; 0 otherwise). */
+real_t strategy_param_get(const redundancy_params_t *p, int idx, const strategy_param_t *d, int j);
+
+/** Sets it (a bool parameter is set to r_gt(v, 0)). */
+void strategy_param_set(redundancy_params_t *p, int idx, const strategy_param_t *d, int j, real_t v);
+
+/** Whether v lies in d's range (and is finite). */
+bool strategy_param_in_range(const strategy_param_t *d, real_t v);
+
+/** Sets every strategy's parameters of p to their declared defaults (and clears the unused slots). */
+void strategy_params_default(redundancy_params_t *p);
+
+/**
+ * Whether every strategy's parameters in p are in their declared ranges (per-joint ones on
+ * n_joints joints; a parameter whose declared place is outside p reads 0); the table index of the
+ * first strategy that is not in *bad (-1 when all are). Cheap: redundancy_params_check runs it
+ * every cycle.
+ */
+bool strategy_params_check(const redundancy_params_t *p, int n_joints, int *bad);
+
+/**
+ * Whether every declaration of the table is well-formed (a name and a cost, parameter counts,
+ * places, defaults in their ranges, tiers and triggers) and names, telemetry ids and policy ids are
+ * unique; the table index of the first strategy that is not in *bad (-1). The controller config
+ * loader runs it once (a table is const: it holds or fails for the whole run).
+ */
+bool strategy_table_check(int *bad);
+
+/**
+ * Fuzzy membership of x against threshold with a band, in [0, 1] (hierarchy.h):
+ * smoothstep(clamp((x − threshold)/band + 1/2, 0, 1)); band 0 gives the crisp x > threshold.
+ */
+real_t strategy_membership(real_t x, real_t threshold, real_t band);
 
 /* ---- helpers shared by the strategy files ---- */
 
