@@ -13,3 +13,5 @@ TESTDIR_VARIANTS_core := double float fixed asan
 TESTDIR_LIBS_core := armcfg armcore
 TESTDIR_LDLIBS_core := -linih
 TESTDIR_EXTRA_SRCS_core := tests/support/test_support.c
+# The strategy plug-in test: the table with the test-only strategy probe (docs/redundancy.md, "Adding a strategy").
+TEST_EXTRA_SRCS_core_test_strategy_plugin := tests/core/strategy_table_probe.c tests/core/strategy_probe.c
