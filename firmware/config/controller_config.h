@@ -9,6 +9,10 @@
  * caller checks the parameters against the robot with
  * redundancy_params_check(model, params) (joint count vs task_dim, ...).
  *
+ * The strategies' sections [<strategy name>] and their keys, units, defaults
+ * and ranges are those each strategy file declares (strategy/strategy.h
+ * strategy_param_t; the list below is the shipped table's).
+ *
  * Sections and keys (units in the names; _frac = fraction of the joint's own
  * limit; det_* and w_* are determinants / manipulability of a Jacobian with
  * three linear rows (m): m³ (named without the unit because scenario files
