@@ -131,7 +131,18 @@ static int handle_goal(loader_t *L, int idx, const char *sec, const char *key, c
     }
     if (strcmp(key, "speed_m_s") == 0) {
         L->goal_seen[idx - 1] |= GSEEN_SPEED;
-        return parse_positive(L, sec, key, value, 1e-6, 10.0, &g->speed_m_s);
+        /* only what a speed is here: its limits are the controller file's [goal] (goal_config.h), checked
+         * with every other goal's at the controller's intake, so a scenario and an ARM_GOAL meet the same */
+        double v;
+        if (cfg_parse_double(value, &v) != 0) {
+            return bad(L, sec, key, value, "a number");
+        }
+        if (!(v > 0) || !isfinite(v)) {
+            cfg_error(L->err, sec, key, "%g is not a positive speed (m/s; the limits are the controller file's [goal])", v);
+            return 0;
+        }
+        g->speed_m_s = v;
+        return 1;
     }
     if (strcmp(key, "loop") == 0) {
         if (strcmp(value, "open") == 0) {

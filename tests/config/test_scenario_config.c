@@ -69,7 +69,15 @@ static void test_rejects_bad_files(void **state)
     snprintf(buf, sizeof buf, "%s[weather]\nrain = 1\n", base_text);
     expect_error(buf, "[weather] rain: unknown section");
     cfg_text_set(buf, sizeof buf, base_text, "goal1", "speed_m_s", "-1");
-    expect_error(buf, "[goal1] speed_m_s: -1 outside");
+    expect_error(buf, "[goal1] speed_m_s: -1 is not a positive speed");
+    {
+        /* no second set of goal limits here: 5 m/s loads, the controller's intake refuses it by [goal] */
+        scenario_t s5;
+        char e5[256];
+        cfg_text_set(buf, sizeof buf, base_text, "goal1", "speed_m_s", "5");
+        assert_int_equal(scenario_config_parse_string(buf, "v.ini", &s5, e5, sizeof e5), 0);
+        assert_true(s5.goal[0].speed_m_s == 5.0);
+    }
     cfg_text_set(buf, sizeof buf, base_text, "goal1", "policy", "random");
     expect_error(buf, "[goal1] policy: 'random' is not hierarchy");
     snprintf(buf, sizeof buf, "%s[goal2]\nspeed_m_s = 0.1\n", base_text);
