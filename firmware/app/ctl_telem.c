@@ -73,18 +73,8 @@ int8_t ctl_telem_rule(hierarchy_rule_t r)
         break;
     }
     /* a trigger's rule: the telemetry id its strategy declares */
-    for (int i = 0; i < strategy_count; i++) {
-        const strategy_t *s = strategy_table[i];
-        for (int t = 0; t < s->n_trigger && t < STRATEGY_MAX_TRIGGERS; t++) {
-            for (int j = 0; j < STRATEGY_TRIGGER_RULES; j++) {
-                const strategy_rule_t *d = &s->trigger[t].rules[j];
-                if (d->name != NULL && d->rule == r && r != HIER_RULE_PLUGIN) {
-                    return (int8_t)d->telemetry_rule;
-                }
-            }
-        }
-    }
-    return ARMLCM_STRATEGY_TELEMETRY_T_RULE_NONE;
+    const strategy_rule_t *d = strategy_rule_find(r);
+    return d != NULL ? (int8_t)d->telemetry_rule : ARMLCM_STRATEGY_TELEMETRY_T_RULE_NONE;
 }
 
 int8_t ctl_telem_rule_of(const hierarchy_result_t *h)

@@ -34,17 +34,8 @@ const char *hierarchy_rule_name(hierarchy_rule_t r)
         break;
     }
     /* the rules of the strategies' triggers: their declared names */
-    for (int i = 0; i < strategy_count; i++) {
-        const strategy_t *s = strategy_table[i];
-        for (int t = 0; t < s->n_trigger && t < STRATEGY_MAX_TRIGGERS; t++) {
-            for (int j = 0; j < STRATEGY_TRIGGER_RULES; j++) {
-                if (s->trigger[t].rules[j].name != NULL && s->trigger[t].rules[j].rule == r) {
-                    return s->trigger[t].rules[j].name;
-                }
-            }
-        }
-    }
-    return "unknown";
+    const strategy_rule_t *d = strategy_rule_find(r);
+    return d != NULL ? d->name : "unknown";
 }
 
 /* Line a is taken before line b: lower tier, then lower order, then table order. */

@@ -248,6 +248,13 @@ extern const int strategy_count;
 /** Index of the strategy called name in the table, or -1. */
 int strategy_find(const char *name);
 
+/**
+ * The rule line some strategy's trigger declares for hierarchy rule r (its name and telemetry id),
+ * or NULL when none does; NULL for HIER_RULE_PLUGIN, which many later strategies' lines share (a
+ * result carries its own line then, hierarchy_result_t.rule_def).
+ */
+const strategy_rule_t *strategy_rule_find(hierarchy_rule_t r);
+
 /* ---- goal policies: the two hierarchy modes, then one per strategy that declares a policy_id ---- */
 #define STRATEGY_POLICY_HIERARCHY 0 /* the rule-mode hierarchy (cartesian_goal_t POLICY_HIERARCHY) */
 #define STRATEGY_POLICY_REGIONS 3   /* the geometric hierarchy over config's regions (POLICY_REGIONS) */

@@ -45,6 +45,25 @@ static bool name_eq(const char *a, const char *b)
     return false;
 }
 
+const strategy_rule_t *strategy_rule_find(hierarchy_rule_t r)
+{
+    if (r == HIER_RULE_PLUGIN) {
+        return NULL;
+    }
+    for (int i = 0; i < strategy_count; i++) {
+        const strategy_t *s = strategy_table[i];
+        for (int t = 0; t < s->n_trigger && t < STRATEGY_MAX_TRIGGERS; t++) {
+            for (int j = 0; j < STRATEGY_TRIGGER_RULES; j++) {
+                const strategy_rule_t *d = &s->trigger[t].rules[j];
+                if (d->name != NULL && d->rule == r) {
+                    return d;
+                }
+            }
+        }
+    }
+    return NULL;
+}
+
 int strategy_find(const char *name)
 {
     if (name == NULL) {
