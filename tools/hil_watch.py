@@ -128,7 +128,6 @@ class PaceMonitor(threading.Thread):
         self.stop = threading.Event()
         self.max_lag_s = 0.0
         self.max_lead_s = 0.0
-        self.sim_s = 0.0
 
     def run(self):
         u0 = w0 = None
@@ -142,8 +141,7 @@ class PaceMonitor(threading.Thread):
             now = time.monotonic()
             if u0 is None:
                 u0, w0 = u, now
-            self.sim_s = (u - u0) / 1e6
-            ahead = self.sim_s / self.speed - (now - w0)
+            ahead = (u - u0) / 1e6 / self.speed - (now - w0)
             self.max_lag_s = max(self.max_lag_s, -ahead)
             self.max_lead_s = max(self.max_lead_s, ahead)
 

@@ -71,12 +71,13 @@ static void test_rejects_bad_files(void **state)
     cfg_text_set(buf, sizeof buf, base_text, "goal1", "speed_m_s", "-1");
     expect_error(buf, "[goal1] speed_m_s: -1 is not a positive speed");
     {
-        /* no second set of goal limits here: 5 m/s loads, the controller's intake refuses it by [goal] */
+        /* no second set of goal limits here (the loader had [1e-6, 10] m/s): 50 m/s loads, the
+         * controller's intake refuses it by [goal] */
         scenario_t s5;
         char e5[256];
-        cfg_text_set(buf, sizeof buf, base_text, "goal1", "speed_m_s", "5");
+        cfg_text_set(buf, sizeof buf, base_text, "goal1", "speed_m_s", "50");
         assert_int_equal(scenario_config_parse_string(buf, "v.ini", &s5, e5, sizeof e5), 0);
-        assert_true(s5.goal[0].speed_m_s == 5.0);
+        assert_true(s5.goal[0].speed_m_s == 50.0);
     }
     cfg_text_set(buf, sizeof buf, base_text, "goal1", "policy", "random");
     expect_error(buf, "[goal1] policy: 'random' is not hierarchy");
