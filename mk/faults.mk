@@ -28,3 +28,8 @@ PROG_LDLIBS_lcm-flood = $(LCM_LDLIBS)
 TEST_BUILD_EXTRA += $(BUILD)/asan/bin/lcm-flood $(BUILD)/bin/lcm-flood
 TEST_LABELS += fault-lcm-flood
 TEST_CMD_fault-lcm-flood := BUILD=$(BUILD) FLOOD_S=2 tools/netns-run tests/hil/lcm_flood.sh
+
+# fault-host-stall: host stalls in real time (docs/faults.md "Host stalls"): the whole process paused
+# mid-line (SIGSTOP/SIGCONT, a hypervisor's steal), the control thread alone asleep 30 ms and 80 ms
+TEST_LABELS += fault-host-stall
+TEST_CMD_fault-host-stall := BUILD=$(BUILD) tests/hil/host_stall.sh

@@ -55,6 +55,15 @@ int ctl_fault_parse(ctl_fault_t *cf, const char *kv, double rate_hz, char *err, 
         cf->any_ctl_key = true;
         return 0;
     }
+    if (key_is(kv, kl, "ctl_stall_s")) {
+        if (!num || !(x > 0 && x <= 1)) {
+            snprintf(err, errlen, "fault ctl_stall_s = '%s': not in (0, 1] s", v);
+            return -1;
+        }
+        cf->stall_s = x;
+        cf->any_ctl_key = true;
+        return 0;
+    }
     if (key_is(kv, kl, "reply_timeout_s")) {
         if (!num || !(x >= 1e-4 && x <= 10)) {
             snprintf(err, errlen, "fault reply_timeout_s = '%s': not in [1e-4, 10] s", v);

@@ -1,7 +1,7 @@
 /*
  * ctl_fault.h - the controller's side of fault injection (armctl --fault KEY=VALUE, docs/faults.md):
  * an operator E-stop, a bad goal through the ARM_GOAL handler, the controller killing itself
- * (SIGKILL after a cycle's torques), the lockstep reply timeout; and what the loop saw of a fault,
+ * (SIGKILL after a cycle's torques), a stalled control thread (real time), the lockstep reply timeout; and what the loop saw of a fault,
  * for the run report. The simulator's keys (CAN drop/delay/silence, pendant E-stop, ...) belong to
  * the in-process robot (ctl_plant.h) or armsim.
  */
@@ -29,6 +29,8 @@ typedef struct {
     bool estop;             /* operator E-stop (the ARM_OPERATOR_CMD path) */
     ctl_fi_goal_t goal;     /* a bad goal through the ARM_GOAL handler */
     bool kill;              /* SIGKILL to this process after that cycle's torques are sent */
+    double stall_s;         /* > 0: the control thread sleeps this long after that cycle's torques (real time
+                             * only): a host stall, the pucks holding the last torques meanwhile */
     double reply_timeout_s; /* > 0: lockstep position-reply timeout (default 1 s, libbarrett's) */
     bool any_ctl_key;       /* a key that acts in the controller's cycle was given */
 } ctl_fault_t;

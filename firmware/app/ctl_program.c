@@ -53,6 +53,10 @@ int ctl_program_configure(ctl_program_t *p, int argc, char **argv, const ctl_pla
     if (take_faults(p) != 0) {
         return 2;
     }
+    if (p->C.cf.stall_s > 0 && p->S.lockstep) {
+        fprintf(stderr, "armctl: --fault ctl_stall_s: only a realtime run can stall (in lockstep the robot waits for the controller)\n");
+        return 2;
+    }
     if (p->A.pace > 0 && !p->S.lockstep) {
         fprintf(stderr, "armctl: --pace: only a lockstep run can be paced (a realtime run keeps the wall clock)\n");
         return 2;

@@ -1,9 +1,11 @@
 #include "ctl_step.h"
 
+#include <errno.h>
 #include <math.h>
 #include <signal.h>
 #include <stdio.h>
 #include <string.h>
+#include <time.h>
 
 #include "ctl_goal.h"
 #include "ctl_obstacles.h"
@@ -297,6 +299,13 @@ static void control(ctl_t *c)
         fprintf(stderr, "armctl: fault injection: killing myself (SIGKILL) after cycle %lld\n", (long long)c->this_cycle);
         fflush(stderr);
         raise(SIGKILL);
+    }
+    if (c->cf.stall_s > 0 && c->this_cycle == c->cf.start_cycle) {
+        /* the host takes the CPU away after this cycle's torques: the pucks hold them (as a real
+         * puck holds its last torque), the next cycle measures the span (app_ctl_set_cycle_time) */
+        struct timespec ts = {(time_t)c->cf.stall_s, (long)((c->cf.stall_s - floor(c->cf.stall_s)) * 1e9)};
+        while (nanosleep(&ts, &ts) != 0 && errno == EINTR) {
+        }
     }
 }
 

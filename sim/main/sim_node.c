@@ -474,6 +474,24 @@ static void step_world(sim_node_t *sn)
     }
 }
 
+/* Real time: the world steps it owes at wall time now (µs), one period each, at once; far behind (a
+ * debugger, an overload) it resynchronises instead of racing. Returns the steps taken. */
+static int catch_up(sim_node_t *sn, int64_t now)
+{
+    int n = 0;
+    const int64_t period_us = (int64_t)llround(sn->period_s * 1e6);
+    while (sn->next_step_wall_us <= now && !sn->stopped) {
+        step_world(sn);
+        n++;
+        sn->next_step_wall_us += period_us;
+        if (sn->next_step_wall_us < now - 100000) {
+            sn->next_step_wall_us = now + period_us; /* far behind: do not race */
+            break;
+        }
+    }
+    return n;
+}
+
 int sim_node_run(sim_node_t *sn, int64_t budget_us)
 {
     int64_t end = wall_us() + budget_us;
@@ -508,12 +526,7 @@ int sim_node_run(sim_node_t *sn, int64_t budget_us)
         if (!sn->lockstep && sn->stepping) {
             int64_t to_step = sn->next_step_wall_us - now;
             if (to_step <= 0) {
-                step_world(sn);
-                steps++;
-                sn->next_step_wall_us += (int64_t)llround(sn->period_s * 1e6);
-                if (sn->next_step_wall_us < now - 100000) {
-                    sn->next_step_wall_us = now; /* far behind (debugger, overload): do not race */
-                }
+                steps += catch_up(sn, now);
                 continue;
             }
             timeout = to_step < timeout ? to_step : timeout;
@@ -540,6 +553,13 @@ int sim_node_run(sim_node_t *sn, int64_t budget_us)
         }
         if (ce != CAN_OK) {
             continue;
+        }
+        if (!sn->lockstep && sn->stepping) {
+            /* the world at the frame's arrival: after a pause of the whole host (its hypervisor stole the
+             * CPU from both threads) the steps it owes come first, so a GET P is answered with the arm's
+             * position now, as a puck samples its encoder on the request, not with the one from before
+             * the pause (the controller, told the pause's span, would read the arm as stopped) */
+            steps += catch_up(sn, wall_us());
         }
         sn->frames_rx++;
         sn->last_rx_wall_us = wall_us();

@@ -29,6 +29,8 @@ static void test_fault_keys(void **state)
     assert_int_equal(cf.goal, CTL_FI_GOAL_JOINT_LIMIT);
     assert_int_equal(ctl_fault_parse(&cf, "reply_timeout_s=0.01", 500, err, sizeof err), 0);
     assert_near(cf.reply_timeout_s, 0.01, 0);
+    assert_int_equal(ctl_fault_parse(&cf, "ctl_stall_s=0.03", 500, err, sizeof err), 0);
+    assert_near(cf.stall_s, 0.03, 0);
     /* the simulator's keys are not the controller's */
     assert_int_equal(ctl_fault_parse(&cf, "can_drop_pct=5", 500, err, sizeof err), 1);
     /* bad values */
@@ -39,6 +41,10 @@ static void test_fault_keys(void **state)
     assert_int_equal(ctl_fault_parse(&cf, "goal=far", 500, err, sizeof err), -1);
     assert_int_equal(ctl_fault_parse(&cf, "reply_timeout_s=20", 500, err, sizeof err), -1);
     assert_int_equal(ctl_fault_parse(&cf, "estop", 500, err, sizeof err), -1);
+    assert_int_equal(ctl_fault_parse(&cf, "ctl_stall_s=0", 500, err, sizeof err), -1);
+    assert_int_equal(ctl_fault_parse(&cf, "ctl_stall_s=2", 500, err, sizeof err), -1);
+    assert_non_null(strstr(err, "ctl_stall_s"));
+    assert_int_equal(ctl_fault_parse(&cf, "ctl_stall_s=nan", 500, err, sizeof err), -1);
 }
 
 static void test_bad_goals(void **state)
