@@ -279,11 +279,11 @@ def plot(name, rep, series, plot_dir):
     ax[0][1].legend(fontsize=7)
     ax[0][1].set_title("the redundant joint (Fig. 11b)", fontsize=9)
     # 3. joint-rate set-points near the border (signed distance of the tool to it)
-    for arm in arms:
+    def border_window(s):  # the samples within two band widths of the border
+        return [i for i, d in enumerate(s["d"]) if d is not None and abs(d) <= 2 * border["band_m"]]
+    for arm in arms if border else []:
         s = series[arm]
-        if not border:
-            break
-        win = [i for i, d in enumerate(s["d"]) if d is not None and abs(d) <= 2 * border["band_m"]]
+        win = border_window(s)
         for j in range(len(s["qd_sp"])):
             ax[1][0].plot([s["d"][i] * 100 for i in win], [s["qd_sp"][j][i] for i in win], color=colors.get(arm, "k"),
                           lw=0.9, alpha=1.0 if j == 2 else 0.45, label=arm if j == 2 else None)
@@ -294,11 +294,9 @@ def plot(name, rep, series, plot_dir):
     ax[1][0].legend(fontsize=7)
     ax[1][0].set_title("joint velocity at the border", fontsize=9)
     # 4. the second difference of the rates there
-    for arm in arms:
+    for arm in arms if border else []:
         s = series[arm]
-        if not border:
-            break
-        win = [i for i, d in enumerate(s["d"]) if d is not None and abs(d) <= 2 * border["band_m"]]
+        win = border_window(s)
         b = rep.get(arm, {}).get("border_jerk_rad_s")
         ax[1][1].plot([s["d"][i] * 100 for i in win], [s["jerk"][i] for i in win], color=colors.get(arm, "k"), lw=0.9,
                       label="%s (max in the band %.2e)" % (arm, b or 0))
