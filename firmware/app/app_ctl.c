@@ -41,49 +41,33 @@ const char *app_fault_name(app_fault_t f)
     return "?";
 }
 
-/* libbarrett wam7w.conf joint-position PID (wam.md §5), kd raised on joints 1-4. */
-static const double lb_kp[7] = {900, 2500, 600, 500, 50, 50, 8};
-static const double lb_ki[7] = {2.5, 5, 2, 0.5, 0.5, 0.5, 0.1};
-static const double lb_kd[7] = {30, 40, 10, 4, 0.5, 0.5, 0.05}; /* joints 1-4: 3x, 2x, 2x, 2x wam7w.conf: the damping the scenarios proved (issue 15) */
-
 void app_params_default(app_params_t *p, const chain_model_t *m)
 {
     memset(p, 0, sizeof *p);
     p->rate_hz = 500.0;
-    p->velocity_filter_omega_rad_s = 180.0;
-    p->line_accel_m_s2 = 2.0;
-    p->line_angular_accel_rad_s2 = 4.0;
-    p->home_vel_frac = 0.3;
-    p->tracking_fault_m = 0.05;
-    p->velocity_fault_frac = 1.5;
-    p->velocity_fault_cycles = 5; /* 10 ms at 500 Hz */
-    p->limit_fault_margin_rad = 0.01;
-    p->workspace_z_min_m = -10.0;
+    loop_params_default(&p->loop);
     goal_limits_default(&p->goal);
     p->observer_gain_1_s = 50.0; /* the largest gain that keeps |tau_ext| under 1 N*m in free motion with the
                                   * encoder quantisation and the 180 rad/s filter (docs/obstacles.md) */
-    p->stall_fault_s = 0.05; /* half the safety module's 0.1 s heartbeat timeout (wam.md, docs/faults.md) */
-    p->admission_work_per_cycle = 150; /* make bench (goal_admission_*): ~55 us of work at most, verdicts in 9-22 cycles */
-    /* [PRJ] enable's ease-in: every joint's torque limit ramps from 0 to tau_max in 0.02 s (10 cycles at
-     * 500 Hz). A trade: the light elbow falls while its limit is below its gravity torque; measured on the
-     * wam4 hold (lcm-commands check), peak joint speed 2.7 % of the limit at 0.02 s, 4.0 % at 0.05 s
-     * (docs/can.md "Torque mode") */
-    p->torque_ramp_s = 0.02;
-    /* [PRJ] the emulated pucks confirm by the next cycle (tests/hal test_torque_mode_handshake); 50 ms = 25
-     * cycles at 500 Hz leaves a real bus room, and is short because pucks that did switch hold zero torque
-     * (the arm unbraked) meanwhile */
-    p->torque_confirm_timeout_s = 0.05;
-    p->gains.n = m->n_joints;
-    for (int i = 0; i < m->n_joints; i++) {
-        p->gains.kp[i] = r_from_double(lb_kp[i]);
-        p->gains.ki[i] = r_from_double(lb_ki[i]);
-        p->gains.kd[i] = r_from_double(lb_kd[i]);
-        p->gains.integral_limit_nm[i] = r_from_double(0.2 * r_to_double(m->joint[i].tau_max_nm));
-        p->gains.tau_max_nm[i] = m->joint[i].tau_max_nm;
-    }
     redundancy_params_default(&p->rp);
     p->rp.task_dim = m->n_joints >= 6 ? 6 : 3;
     p->rp.fixed_joint = 3;
+}
+
+int app_params_set_servo(app_params_t *p, const chain_model_t *m, const servo_config_t *c)
+{
+    if (c->n != m->n_joints) {
+        return -1;
+    }
+    p->gains.n = m->n_joints;
+    for (int i = 0; i < m->n_joints; i++) {
+        p->gains.kp[i] = r_from_double(c->kp_nm_rad[i]);
+        p->gains.ki[i] = r_from_double(c->ki_nm_rad_s[i]);
+        p->gains.kd[i] = r_from_double(c->kd_nm_s_rad[i]);
+        p->gains.integral_limit_nm[i] = r_from_double(c->integral_limit_frac * r_to_double(m->joint[i].tau_max_nm));
+        p->gains.tau_max_nm[i] = m->joint[i].tau_max_nm;
+    }
+    return 0;
 }
 
 static void record_reason(app_ctl_t *a, const char *reason)
@@ -185,7 +169,7 @@ static void enable_step(app_ctl_t *a)
     char why[APP_REASON_LEN];
     if (a->pucks_torque_ok) {
         snprintf(why, sizeof why, "%.80s; %.40s, torque eases in over %.3f s", a->enable_reason,
-                 a->pucks_torque_text, a->p.torque_ramp_s);
+                 a->pucks_torque_text, a->p.loop.torque_ramp_s);
         a->enable_pending = false;
         (void)app_ctl_event(a, SUP_EV_ENABLE, APP_FAULT_NONE, why);
     } else if (a->pucks_torque == APP_TORQUE_TIMEOUT) {
@@ -207,10 +191,10 @@ int app_ctl_init(app_ctl_t *a, const chain_model_t *m, const app_params_t *p, co
         snprintf(err, errlen, "control rate %g Hz outside 1..4000", p->rate_hz);
         return -1;
     }
-    if (!(p->torque_ramp_s > 0 && p->torque_ramp_s <= 5.0) ||
-        !(p->torque_confirm_timeout_s > 0 && p->torque_confirm_timeout_s <= 5.0)) {
+    if (!(p->loop.torque_ramp_s > 0 && p->loop.torque_ramp_s <= 5.0) ||
+        !(p->loop.torque_confirm_timeout_s > 0 && p->loop.torque_confirm_timeout_s <= 5.0)) {
         snprintf(err, errlen, "enable: torque ramp %g s or torque-mode confirmation timeout %g s outside (0, 5]",
-                 p->torque_ramp_s, p->torque_confirm_timeout_s);
+                 p->loop.torque_ramp_s, p->loop.torque_confirm_timeout_s);
         return -1;
     }
     /* the admission checks a line's reach at one point every APP_REACH_STEP_M: its work is bounded only
@@ -227,8 +211,14 @@ int app_ctl_init(app_ctl_t *a, const chain_model_t *m, const app_params_t *p, co
                  a->p.rp.fixed_joint, a->p.rp.task_dim);
         return -1;
     }
-    if (!velocity_filter_init(&a->vf, a->n, r_from_double(a->dt_s), r_from_double(p->velocity_filter_omega_rad_s))) {
-        snprintf(err, errlen, "bad velocity filter (omega %g rad/s)", p->velocity_filter_omega_rad_s);
+    if (!velocity_filter_init(&a->vf, a->n, r_from_double(a->dt_s),
+                              r_from_double(p->loop.velocity_filter_omega_rad_s))) {
+        snprintf(err, errlen, "bad velocity filter (omega %g rad/s)", p->loop.velocity_filter_omega_rad_s);
+        return -1;
+    }
+    if (p->gains.n != m->n_joints) {
+        snprintf(err, errlen, "servo gains for %d joints, robot %s has %d (the robot file's [servo])", p->gains.n,
+                 m->name, m->n_joints);
         return -1;
     }
     if (!servo_init(&a->servo, &p->gains, r_from_double(a->dt_s))) {
@@ -436,8 +426,8 @@ int app_ctl_move_joints(app_ctl_t *a, const real_t *q, const char *what, const c
         push_fault(a, APP_FAULT_COMMAND_REFUSED, 0, why);
         return -1;
     }
-    if (traj_joint_move(&a->traj, a->m, a->q_sp, q, r_from_double(a->p.home_vel_frac),
-                        r_from_double(a->p.home_vel_frac)) != TRAJ_OK) {
+    if (traj_joint_move(&a->traj, a->m, a->q_sp, q, r_from_double(a->p.loop.home_vel_frac),
+                        r_from_double(a->p.loop.home_vel_frac)) != TRAJ_OK) {
         snprintf(why, sizeof why, "%s from %s refused: no joint move there (limits?)", what, src);
         push_fault(a, APP_FAULT_COMMAND_REFUSED, 0, why);
         return -1;
@@ -561,9 +551,9 @@ int app_ctl_post_goal(app_ctl_t *a, const app_goal_t *g, char *reason, size_t le
     }
     double p0[3] = {0, 0, 0};
     {
-        if (g->target_m[2] < a->p.workspace_z_min_m) {
+        if (g->target_m[2] < a->p.loop.workspace_z_min_m) {
             snprintf(why, sizeof why, "target z = %.4g m below the workspace floor %.3f m", g->target_m[2],
-                     a->p.workspace_z_min_m);
+                     a->p.loop.workspace_z_min_m);
             return refuse(a, g, reason, len, why);
         }
         next_start(a, p0);
@@ -734,9 +724,10 @@ static int prepare_line(app_ctl_t *a, const app_goal_t *g, char *reason, size_t 
     for (int i = 0; i < 3; i++) {
         to.p.x[i] = r_from_double(g->target_m[i]);
     }
-    traj_error_t te = traj_line(&a->traj, &from, &to, r_from_double(g->speed_m_s), r_from_double(a->p.line_accel_m_s2),
+    traj_error_t te = traj_line(&a->traj, &from, &to, r_from_double(g->speed_m_s),
+                                r_from_double(a->p.loop.line_accel_m_s2),
                                 r_from_double(goal_angular_speed_rad_s(&a->p.goal, g->angular_speed_rad_s)),
-                                r_from_double(a->p.line_angular_accel_rad_s2), position_only);
+                                r_from_double(a->p.loop.line_angular_accel_rad_s2), position_only);
     if (te != TRAJ_OK) {
         char why[96];
         snprintf(why, sizeof why, "no trajectory: %s", traj_strerror(te));
@@ -1061,9 +1052,9 @@ static void cycle_checks(app_ctl_t *a, bool link_ok, bool kin_ok, double dt)
     }
     /* a stall the loop can ride through is below stall_fault_s (under the safety module's heartbeat
      * timeout); a longer one means the arm ran on stale torques for too long */
-    if (dt > a->p.stall_fault_s && supervisor_output(&a->sup).torque_enabled) {
+    if (dt > a->p.loop.stall_fault_s && supervisor_output(&a->sup).torque_enabled) {
         snprintf(why, sizeof why, "control loop stalled %.1f ms (more than %.1f ms)", dt * 1e3,
-                 a->p.stall_fault_s * 1e3);
+                 a->p.loop.stall_fault_s * 1e3);
         app_ctl_event(a, SUP_EV_FAULT, APP_FAULT_STALL, why);
     }
     if (dt > 1.5 * a->dt_s) {
@@ -1074,7 +1065,7 @@ static void cycle_checks(app_ctl_t *a, bool link_ok, bool kin_ok, double dt)
         for (int i = 0; i < a->n; i++) {
             const chain_joint_t *j = &a->m->joint[i];
             double q = r_to_double(a->q[i]);
-            double lim = a->p.limit_fault_margin_rad;
+            double lim = a->p.loop.limit_fault_margin_rad;
             if (q < r_to_double(j->q_min_rad) - lim || q > r_to_double(j->q_max_rad) + lim) {
                 snprintf(why, sizeof why, "joint %d at %.4f rad outside its limits [%.4f, %.4f]", i + 1, q,
                          r_to_double(j->q_min_rad), r_to_double(j->q_max_rad));
@@ -1082,10 +1073,10 @@ static void cycle_checks(app_ctl_t *a, bool link_ok, bool kin_ok, double dt)
                 break;
             }
             double v = fabs(r_to_double(a->qd[i]));
-            double vmax = a->p.velocity_fault_frac * r_to_double(j->qd_max_rad_s);
+            double vmax = a->p.loop.velocity_fault_frac * r_to_double(j->qd_max_rad_s);
             /* debounced: one late cycle in real time makes a one-sample spike of the estimate */
             a->vel_over[i] = v > vmax ? a->vel_over[i] + 1 : 0;
-            if (a->vel_over[i] >= a->p.velocity_fault_cycles) {
+            if (a->vel_over[i] >= a->p.loop.velocity_fault_cycles) {
                 snprintf(why, sizeof why, "joint %d velocity %.3f rad/s over %.3f rad/s", i + 1, v, vmax);
                 app_ctl_event(a, SUP_EV_FAULT, APP_FAULT_VELOCITY, why);
                 break;
@@ -1108,7 +1099,7 @@ static void cycle_admission(app_ctl_t *a)
             a->met.admission_cycles_max = a->adm_cycles > a->met.admission_cycles_max ? a->adm_cycles
                                                                                       : a->met.admission_cycles_max;
             char reason[APP_REASON_LEN];
-            (void)admission_run(a, a->p.admission_work_per_cycle, reason, sizeof reason);
+            (void)admission_run(a, a->p.loop.admission_work_per_cycle, reason, sizeof reason);
         }
     }
 }
@@ -1199,9 +1190,9 @@ static bool motion_line(app_ctl_t *a, double dt)
         }
         a->track_err_m = sqrt(e2);
         a->path_err_m = app_segment_distance(a->tool_p, a->line_p0, a->line_p1);
-        if (a->p.tracking_fault_m > 0 && a->track_err_m > a->p.tracking_fault_m) {
+        if (a->p.loop.tracking_fault_m > 0 && a->track_err_m > a->p.loop.tracking_fault_m) {
             snprintf(why, sizeof why, "tracking error %.1f mm over %.1f mm", a->track_err_m * 1e3,
-                     a->p.tracking_fault_m * 1e3);
+                     a->p.loop.tracking_fault_m * 1e3);
             app_ctl_event(a, SUP_EV_FAULT, APP_FAULT_TRACKING, why);
             active_line = false;
         } else if (r_ge(a->rst.path_time_s, traj_duration(&a->traj))) {
@@ -1226,8 +1217,8 @@ static void cycle_servo(app_ctl_t *a, bool kin_ok, app_cycle_out_t *out)
          * torque_ramp_s, so no torque (a saturated one least) is applied at once, and the gravity
          * compensation is in as soon as the limit passes it */
         a->ramp_t_s += a->dt_s;
-        if (a->ramp_t_s < a->p.torque_ramp_s) {
-            real_t k = r_from_double(a->ramp_t_s / a->p.torque_ramp_s);
+        if (a->ramp_t_s < a->p.loop.torque_ramp_s) {
+            real_t k = r_from_double(a->ramp_t_s / a->p.loop.torque_ramp_s);
             for (int i = 0; i < a->n; i++) {
                 real_t lim = r_mul(a->p.gains.tau_max_nm[i], k);
                 a->tau[i] = r_gt(a->tau[i], lim) ? lim : (r_lt(a->tau[i], r_neg(lim)) ? r_neg(lim) : a->tau[i]);
@@ -1259,7 +1250,7 @@ void app_ctl_cycle(app_ctl_t *a, const real_t *q_meas, bool link_ok, app_cycle_o
     } else if (so.trajectory_enabled && a->moving) {
         active_line = motion_line(a, dt);
     } else if (so.torque_enabled) {
-        if (a->ramp_t_s < a->p.torque_ramp_s && a->sup.state == SUP_HOLD) {
+        if (a->ramp_t_s < a->p.loop.torque_ramp_s && a->sup.state == SUP_HOLD) {
             /* still easing in: the hold point follows the arm (damping and gravity compensation only), so no
              * spring force builds up from the sag while the torque limit is low */
             memcpy(a->q_hold, a->q, sizeof a->q_hold);

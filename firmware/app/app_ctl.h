@@ -23,9 +23,11 @@
 #include "goal_admission.h"
 #include "goal_config.h"
 #include "kinematics.h"
+#include "loop_config.h"
 #include "momentum_observer.h"
 #include "redundancy.h"
 #include "servo.h"
+#include "servo_config.h"
 #include "strategy/strategy.h"
 #include "supervisor.h"
 #include "trajectory.h"
@@ -59,27 +61,28 @@ const char *app_fault_name(app_fault_t f);
 /** What the configuration fixes (loaded at start). */
 typedef struct {
     double rate_hz;               /* control rate (500 default, 1000 supported) */
-    double velocity_filter_omega_rad_s; /* libbarrett: 180 */
-    double line_accel_m_s2;       /* |p̈| of the line profiles */
-    double line_angular_accel_rad_s2; /* the orientation's angular acceleration (the rate: goal.angular_speed_*) */
-    double home_vel_frac;         /* joint move to home: fraction of the joint limits */
-    double tracking_fault_m;      /* |p_d − p| beyond this while active → fault (0 = off) */
-    double velocity_fault_frac;   /* |q̇_i| > this·q̇max_i ... */
-    int velocity_fault_cycles;    /* ... for this many consecutive cycles → fault */
-    double limit_fault_margin_rad; /* q outside [q_min − this, q_max + this] → fault */
-    double workspace_z_min_m;     /* targets below this (base frame) are refused (the floor / table) */
+    loop_params_t loop;           /* velocity filter, profiles, admission, fault thresholds, enable: the
+                                   * controller file's [estimation] [trajectory] [admission] [faults]
+                                   * [enable] (loop_config.h) */
     goal_limits_t goal;           /* every goal's limits: the controller file's [goal] (goal_config.h) */
-    uint32_t admission_work_per_cycle; /* IK iterations a cycle spends admitting a goal (goal_admission.h) */
-    double stall_fault_s;         /* a cycle spanning more than this (s, measured) is a fault */
     double observer_gain_1_s;     /* the momentum observer's K (1/s): tau_ext for FCC/OA's torque rule */
-    double torque_ramp_s;         /* enable: each joint's torque limit ramps from 0 to tau_max over this (s, (0, 5]) */
-    double torque_confirm_timeout_s; /* enable: every puck must confirm MODE = torque within this (s, (0, 5]) */
-    servo_gains_t gains;
+    servo_gains_t gains;          /* the robot file's [servo] (servo_config.h, app_params_set_servo) */
     redundancy_params_t rp;       /* the controller config (redundancy resolution) */
 } app_params_t;
 
-/** Fills the defaults for model m: libbarrett's wam7w gains (wam.md §5), 500 Hz, ω = 180 rad/s. */
+/**
+ * Fills the defaults for model m: 500 Hz, the loop's and the goals' defaults (loop_params_default,
+ * goal_limits_default: = config/controllers/default.ini), the redundancy resolution's. No servo
+ * gains (gains.n = 0: app_ctl_init refuses them): they are the robot's, app_params_set_servo.
+ */
 void app_params_default(app_params_t *p, const chain_model_t *m);
+
+/**
+ * The joint servo's gains from the robot file's [servo] (c, loaded by servo_config_load for model m):
+ * kp, ki, kd per joint, integral_limit_nm_i = integral_limit_frac x tau_max_nm_i, tau_max_nm_i the
+ * model's. Returns 0, or -1 when c is not for m's joint count (nothing changed).
+ */
+int app_params_set_servo(app_params_t *p, const chain_model_t *m, const servo_config_t *c);
 
 /* Values equal armlcm.cartesian_goal_t's constants. */
 enum { APP_LOOP_OPEN = 0, APP_LOOP_CLOSED = 1 };

@@ -9,15 +9,17 @@
 #include "goal_config.h"
 #include "ini_patch.h"
 #include "kinematics.h"
+#include "loop_config.h"
 #include "robot_config.h"
 #include "scalar_conv.h"
+#include "servo_config.h"
 
 bool ctl_can_is_inproc(const char *name)
 {
     return name != NULL && (strcmp(name, "inproc") == 0 || strncmp(name, "inproc:", 7) == 0);
 }
 
-/* The controller file with the scenario's [controller_set] patches, into S->P.rp and S->P.goal. */
+/* The controller file with the scenario's [controller_set] patches, into S->P.rp, S->P.goal and S->P.loop. */
 static int load_controller(ctl_setup_t *S, const ctl_args_t *A, char *err, size_t errlen)
 {
     const scenario_t *scn = &S->scn;
@@ -51,6 +53,10 @@ static int load_controller(ctl_setup_t *S, const ctl_args_t *A, char *err, size_
     if (cr == 0) {
         /* the same text's [goal]: the limits every goal is checked against */
         cr = goal_config_parse_string(text, name, &S->P.goal, err, errlen);
+    }
+    if (cr == 0) {
+        /* and its loop parameters (velocity filter, profiles, admission, faults, enable) */
+        cr = loop_config_parse_string(text, name, &S->P.loop, err, errlen);
     }
     free(text);
     if (cr != 0) {
@@ -162,6 +168,14 @@ int ctl_setup_load(ctl_setup_t *S, const ctl_args_t *A, bool inproc, char *err, 
         return -1;
     }
     app_params_default(&S->P, &S->model);
+    servo_config_t servo;
+    if (servo_config_load(S->robot_path, &servo, err, errlen) != 0) {
+        return -1;
+    }
+    if (app_params_set_servo(&S->P, &S->model, &servo) != 0) {
+        snprintf(err, errlen, "%s: [servo] is for %d joints, the robot %d", S->robot_path, servo.n, S->model.n_joints);
+        return -1;
+    }
     if (load_controller(S, A, err, errlen) != 0) {
         return -1;
     }

@@ -275,7 +275,7 @@ static void control(ctl_t *c)
     }
     {   /* the pucks' MODE as the controller wants it: IDLE (safe hold) once per change, TORQUE confirmed */
         bool idled = false;
-        (void)wam_bus_pucks_mode(wb, out.pucks_idle ? PUCK_MODE_IDLE : PUCK_MODE_TORQUE, a->p.torque_confirm_timeout_s,
+        (void)wam_bus_pucks_mode(wb, out.pucks_idle ? PUCK_MODE_IDLE : PUCK_MODE_TORQUE, a->p.loop.torque_confirm_timeout_s,
                                  &idled);
         if (idled && !c->held && a->sup.state != SUP_IDLE && a->sup.state != SUP_INIT) {
             c->held = true;

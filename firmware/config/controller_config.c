@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "cfg_parse.h"
+#include "loop_config.h"
 #include "scalar_conv.h"
 #include "strategy/strategy.h"
 
@@ -329,6 +330,9 @@ static int handler(void *user, const char *section, const char *key, const char 
     }
     if (strcmp(section, "goal") == 0) {
         return 1; /* the goal limits: goal_config.h loads them from the same file */
+    }
+    if (loop_config_owns_section(section)) {
+        return 1; /* the loop's parameters: loop_config.h loads them from the same file */
     }
     int sidx = strategy_section(section);
     if (sidx >= 0) {

@@ -17,7 +17,7 @@ static const char *const joint_keys[] = {
 #define N_JOINT_KEYS (int)(sizeof joint_keys / sizeof joint_keys[0])
 #define JOINT_OPTIONAL_MASK (1u << 3) /* theta_offset_rad */
 
-static const char *const foreign_prefixes[] = {"bus", "puck", "transmission", "sim", "pelvis", "torso"};
+static const char *const foreign_prefixes[] = {"bus", "puck", "transmission", "servo", "sim", "pelvis", "torso"};
 
 typedef struct {
     double a, alpha, d, theta, qmin, qmax, qdmax, qddmax, taumax, mass, com[3], inertia[6], rotor, home;

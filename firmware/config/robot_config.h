@@ -9,8 +9,8 @@
  *            q_max_rad, qd_max_rad_s, qdd_max_rad_s2, tau_max_nm, mass_kg,
  *            com_m = x, y, z, inertia_kgm2 = Ixx, Iyy, Izz, Ixy, Ixz, Iyz,
  *            rotor_inertia_kgm2, home_rad
- * Sections owned by other loaders in the same file (bus, puck*, transmission,
- * sim*, pelvis*, torso*) are skipped here; any other section, an unknown key,
+ * Sections owned by other loaders in the same file (bus, puck*, transmission:
+ * bus_config.h; servo: servo_config.h; sim*, pelvis*, torso*) are skipped here; any other section, an unknown key,
  * a missing key, or a value that does not parse is an error naming file,
  * line, section and key. The loaded model is then checked with
  * chain_validate().

@@ -13,6 +13,7 @@
 
 #include "app_body.h"
 #include "app_ctl.h"
+#include "app_fixture.h"
 #include "body_config.h"
 #include "kinematics.h"
 #include "scenario_config.h"
@@ -49,6 +50,7 @@ static void run(bool optimise, app_reach_result_t *res, double *h0)
     }
     static app_params_t p;
     app_params_default(&p, &m);
+    app_fixture_servo(&p, &m, s.robot_path);
     p.rate_hz = 200;
     p.rp.gain_pos_1_s = R(10.0);
     real_t q[CHAIN_MAX_JOINTS];
@@ -195,6 +197,7 @@ static void rig_setup_parsed(rig_t *r)
     bp.plan_before_reach = g_plan_before_reach;
     static app_params_t p;
     app_params_default(&p, &r->m);
+    app_fixture_servo(&p, &r->m, r->s.robot_path);
     p.rate_hz = 200;
     p.rp.gain_pos_1_s = R(10.0);
     for (int i = 0; i < 7; i++) {

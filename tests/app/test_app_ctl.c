@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "app_ctl.h"
+#include "app_fixture.h"
 #include "kinematics.h"
 #include "scenario_config.h"
 #include "test_support.h"
@@ -31,6 +32,7 @@ static void setup_wam4(void)
         fail_msg("%s", err);
     }
     app_params_default(&fx.p, &fx.m);
+    app_fixture_servo(&fx.p, &fx.m, s.robot_path);
     fx.p.rp.gain_pos_1_s = R(10.0);
     for (int i = 0; i < fx.m.n_joints; i++) {
         fx.q[i] = r_from_double(q0[i]);
@@ -128,7 +130,7 @@ static void test_bad_goals_refused(void **state)
     g = line_goal(0.5);
     g.policy = 42;
     assert_int_equal(app_ctl_submit_goal(&fx.a, &g, why, sizeof why), -1);
-    fx.a.p.workspace_z_min_m = 0.65;
+    fx.a.p.loop.workspace_z_min_m = 0.65;
     g = line_goal(0.5);
     assert_int_equal(app_ctl_submit_goal(&fx.a, &g, why, sizeof why), -1);
     assert_non_null(strstr(why, "workspace floor"));

@@ -12,7 +12,7 @@
 #include "test_support.h"
 
 #ifndef TEST_RAMP_S
-#define TEST_RAMP_S(a) ((a)->p.torque_ramp_s)
+#define TEST_RAMP_S(a) ((a)->p.loop.torque_ramp_s)
 #endif
 
 static app_fixture_t fx;
@@ -194,14 +194,14 @@ static void test_ramp_and_timeout_bounds(void **state)
     char err[256];
     static app_ctl_t a;
     app_params_t p = fx.p;
-    p.torque_ramp_s = 0.0;
+    p.loop.torque_ramp_s = 0.0;
     assert_int_equal(app_ctl_init(&a, &fx.m, &p, fx.q, err, sizeof err), -1);
     assert_non_null(strstr(err, "torque ramp 0 s"));
     p = fx.p;
-    p.torque_confirm_timeout_s = NAN;
+    p.loop.torque_confirm_timeout_s = NAN;
     assert_int_equal(app_ctl_init(&a, &fx.m, &p, fx.q, err, sizeof err), -1);
     p = fx.p;
-    p.torque_ramp_s = 6.0;
+    p.loop.torque_ramp_s = 6.0;
     assert_int_equal(app_ctl_init(&a, &fx.m, &p, fx.q, err, sizeof err), -1);
 }
 

@@ -223,7 +223,7 @@ static void test_angular_speed_sets_duration(void **state)
     enable();
     assert_int_equal(fx.a.p.rp.task_dim, 6);
     double p[3], q[4];
-    const double len = 0.01, ang = 0.6, v = 0.1, alpha = fx.a.p.line_angular_accel_rad_s2;
+    const double len = 0.01, ang = 0.6, v = 0.1, alpha = fx.a.p.loop.line_angular_accel_rad_s2;
     target_from_tool(len, ang, p, q);
     static const double w_goal[] = {0.1, 0.0, 0.3};
     for (int k = 0; k < 3; k++) {
@@ -236,7 +236,7 @@ static void test_angular_speed_sets_duration(void **state)
             fail_msg("%s", why);
         }
         double w = w_goal[k] > 0 ? w_goal[k] : fx.a.p.goal.angular_speed_default_rad_s;
-        double sd = fmin(v / len, w / ang), sdd = fmin(fx.a.p.line_accel_m_s2 / len, alpha / ang);
+        double sd = fmin(v / len, w / ang), sdd = fmin(fx.a.p.loop.line_accel_m_s2 / len, alpha / ang);
         double want = 1.0 / sd + sd / sdd; /* the rotation decides: 6.025 s, 0.85 s, 2.075 s */
         assert_near(r_to_double(traj_duration(&fx.a.traj)), want, 1e-9);
         /* hold: the next goal starts from the same pose */

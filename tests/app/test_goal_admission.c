@@ -197,7 +197,7 @@ static void test_admission_in_slices(void **state)
     double p[3];
     tool_now(p);
     char why[APP_REASON_LEN];
-    fx.a.p.admission_work_per_cycle = 10;
+    fx.a.p.loop.admission_work_per_cycle = 10;
     app_goal_t g = goal_to(30, p[0], p[1] + 0.2, p[2] - 0.1, 0.1);
     g.policy = APP_POLICY_FIXED;
     assert_int_equal(app_ctl_post_goal(&fx.a, &g, why, sizeof why), 0);
@@ -231,7 +231,7 @@ static void test_admission_in_slices(void **state)
     assert_int_equal(fx.a.met.admission_ik_iterations_last, sliced_work);
     /* a hold during an admission cancels it, recorded */
     setup_scenario("config/scenarios/wam7_square_singular_approach.ini");
-    fx.a.p.admission_work_per_cycle = 10;
+    fx.a.p.loop.admission_work_per_cycle = 10;
     assert_int_equal(app_ctl_post_goal(&fx.a, &g, why, sizeof why), 0);
     step1();
     uint64_t refused = fx.a.met.goals_refused;

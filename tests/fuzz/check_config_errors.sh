@@ -138,6 +138,12 @@ check armctl-bus-unknown armctl $R7 unknown bus bogus_timeout_s "" -- --robot @F
 check armctl-bus-unit armctl $R7 unit bus period_s "2 ms" -- --robot @F@ "${CTL[@]}"
 check armctl-bus-range armctl $R7 range puck1 node_id 99 -- --robot @F@ "${CTL[@]}"
 check armctl-bus-missing armctl $R7 missing puck2 pidx "" -- --robot @F@ "${CTL[@]}"
+# the joint servo's section of the robot file (armctl reads it; every key required, servo_config.h)
+check armctl-servo-unknown armctl $R7 unknown servo bogus_gain "" -- --robot @F@ "${CTL[@]}"
+check armctl-servo-unit armctl $R7 unit servo kp_nm_rad "900 N*m/rad, 2500, 600, 500, 50, 50, 8" -- --robot @F@ "${CTL[@]}"
+check armctl-servo-range armctl $R7 range servo integral_limit_frac 2 -- --robot @F@ "${CTL[@]}"
+check armctl-servo-count armctl $R7 range servo kd_nm_s_rad "30, 40, 10, 4" -- --robot @F@ "${CTL[@]}"
+check armctl-servo-missing armctl $R7 missing servo kd_nm_s_rad "" -- --robot @F@ "${CTL[@]}"
 # scenario: armctl and armsim
 for p in armctl armsim; do
     if [ $p = armctl ]; then args=(--scenario @F@ "${CTL[@]}"); else args=(--scenario @F@ --no-lcm); fi
@@ -151,6 +157,12 @@ check armctl-controller-unknown armctl $CT unknown controller bogus_gain "" -- -
 check armctl-controller-unit armctl $CT unit controller period_s "2 ms" -- --robot $R7 --controller @F@ "${CTL[@]}"
 check armctl-controller-range armctl $CT range controller task_dim 5 -- --robot $R7 --controller @F@ "${CTL[@]}"
 check armctl-controller-range0 armctl $CT range controller period_s 0 -- --robot $R7 --controller @F@ "${CTL[@]}"
+# the loop's sections of the controller file (every key optional: no 'missing' case, loop_config.h)
+check armctl-loop-unknown armctl $CT unknown faults bogus_fault_m "" -- --robot $R7 --controller @F@ "${CTL[@]}"
+check armctl-loop-unit armctl $CT unit enable torque_ramp_s "20 ms" -- --robot $R7 --controller @F@ "${CTL[@]}"
+check armctl-loop-nan armctl $CT range faults tracking_fault_m nan -- --robot $R7 --controller @F@ "${CTL[@]}"
+check armctl-loop-range armctl $CT range faults velocity_fault_cycles 0 -- --robot $R7 --controller @F@ "${CTL[@]}"
+check armctl-loop-range-frac armctl $CT range trajectory home_vel_frac 1.5 -- --robot $R7 --controller @F@ "${CTL[@]}"
 # simulator config: armsim (and armctl --can inproc, which runs the simulated robot)
 for p in armctl armsim; do
     if [ $p = armctl ]; then args=(--scenario config/scenarios/rt_hold_wam7.ini --sim-config @F@ "${CTL[@]}"); else

@@ -4,6 +4,7 @@
 
 #include "scalar_conv.h"
 #include "scenario_config.h"
+#include "servo_config.h"
 #include "test_support.h"
 
 void app_fixture_load(app_fixture_t *f, const char *scenario)
@@ -16,8 +17,21 @@ void app_fixture_load(app_fixture_t *f, const char *scenario)
         fail_msg("%s", err);
     }
     app_params_default(&f->p, &f->m);
+    app_fixture_servo(&f->p, &f->m, s.robot_path);
     for (int i = 0; i < f->m.n_joints; i++) {
         f->q[i] = r_from_double(f->q0[i]);
+    }
+}
+
+void app_fixture_servo(app_params_t *p, const chain_model_t *m, const char *robot_path)
+{
+    servo_config_t c;
+    char err[512];
+    if (servo_config_load(robot_path, &c, err, sizeof err) != 0) {
+        fail_msg("%s", err);
+    }
+    if (app_params_set_servo(p, m, &c) != 0) {
+        fail_msg("%s: [servo] for %d joints, the model has %d", robot_path, c.n, m->n_joints);
     }
 }
 

@@ -62,6 +62,15 @@ static int setup(const char *scenario)
     }
     app_params_t p;
     app_params_default(&p, &model);
+    servo_config_t servo;
+    if (servo_config_load(s.robot_path, &servo, err, sizeof err) != 0) {
+        fprintf(stderr, "bench_admission: %s\n", err);
+        return -1;
+    }
+    if (app_params_set_servo(&p, &model, &servo) != 0) {
+        fprintf(stderr, "bench_admission: %s: [servo] is not for %d joints\n", s.robot_path, model.n_joints);
+        return -1;
+    }
     p.rate_hz = 1000.0;
     p.rp.period_s = R(0.001);
     for (int i = 0; i < model.n_joints; i++) {
@@ -188,7 +197,7 @@ int main(int argc, char **argv)
             samples[ns / 2]);
     fprintf(f, "  \"goal_admission_hold_cycle_us_max\": %.2f,\n  \"goal_admission_hold_cycle_us_p50\": %.2f,\n",
             hold[nh - 1], hold[nh / 2]);
-    fprintf(f, "  \"goal_admission_work_per_cycle\": %u,\n", (unsigned)ctl.p.admission_work_per_cycle);
+    fprintf(f, "  \"goal_admission_work_per_cycle\": %u,\n", (unsigned)ctl.p.loop.admission_work_per_cycle);
     for (int c = 0; c < 3; c++) {
         fprintf(f, "  \"goal_admission_cycles_%s\": %d%s\n", cases[c].name, cycles_of[c], c < 2 ? "," : "");
     }
@@ -197,6 +206,6 @@ int main(int argc, char **argv)
     printf("bench_admission: while admitting max %.1f us, p50 %.1f us; holding max %.1f us, p50 %.1f us; "
            "cycles to the verdict: unreachable %d, joint limit %d, long line %d (%u work units a cycle)\n",
            worst, samples[ns / 2], hold[nh - 1], hold[nh / 2], cycles_of[0], cycles_of[1], cycles_of[2],
-           (unsigned)ctl.p.admission_work_per_cycle);
+           (unsigned)ctl.p.loop.admission_work_per_cycle);
     return 0;
 }
