@@ -46,7 +46,7 @@ static int run_joint1(double v, int fast, int n)
 
 static double level(void)
 {
-    return fx.p.velocity_fault_frac * r_to_double(fx.m.joint[0].qd_max_rad_s);
+    return fx.p.loop.velocity_fault_frac * r_to_double(fx.m.joint[0].qd_max_rad_s);
 }
 
 static void test_sustained_overspeed_faults(void **state)
@@ -57,7 +57,7 @@ static void test_sustained_overspeed_faults(void **state)
     int k = run_joint1(v, 100, 100);
     print_message("joint 1 at %.2f rad/s (level %.2f): FAULT after %d cycles\n", v, level(), k);
     /* the estimate crosses the level within a few cycles (180 rad/s filter), then the debounce */
-    assert_true(k >= fx.p.velocity_fault_cycles && k <= fx.p.velocity_fault_cycles + 6);
+    assert_true(k >= fx.p.loop.velocity_fault_cycles && k <= fx.p.loop.velocity_fault_cycles + 6);
     const app_fault_event_t *f = &fx.a.faults[fx.a.faults_n - 1];
     assert_int_equal(f->code, APP_FAULT_VELOCITY);
     assert_non_null(strstr(f->text, "joint 1 velocity"));
