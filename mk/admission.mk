@@ -11,3 +11,10 @@ BENCH_TARGETS += bench-admission
 bench-admission: $(BUILD)/bin/bench_admission
 	@mkdir -p $(BUILD)/bench
 	$(BUILD)/bin/bench_admission $(BUILD)/bench/admission.json
+
+# bench-admission-runs (make test): the benchmark's program runs to its verdicts (it was broken for a
+# round, unnoticed, when enable came to need the pucks' torque-mode confirmation): the cycle counts
+# to each verdict are simulated-time figures, so they are checked; its times are make bench's
+TEST_BUILD_EXTRA += $(BUILD)/bin/bench_admission
+TEST_LABELS += bench-admission-runs
+TEST_CMD_bench-admission-runs := tools/bench/check_admission_runs.sh $(BUILD)

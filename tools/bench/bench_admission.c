@@ -81,7 +81,12 @@ static int setup(const char *scenario)
         return -1;
     }
     (void)app_ctl_event(&ctl, SUP_EV_STARTUP_OK, APP_FAULT_NONE, "bench");
-    (void)app_ctl_command(&ctl, APP_CMD_ENABLE, "bench");
+    if (app_ctl_command(&ctl, APP_CMD_ENABLE, "bench") != 0) {
+        fprintf(stderr, "bench_admission: enable refused\n");
+        return -1;
+    }
+    /* the pucks' MODE = torque confirmed (the bus's answer, wam_bus): the next cycle reaches HOLD */
+    app_ctl_set_pucks_torque(&ctl, APP_TORQUE_CONFIRMED, "bench: pucks in torque mode");
     return 0;
 }
 
