@@ -60,8 +60,7 @@ void app_params_default(app_params_t *p, const chain_model_t *m)
     p->limit_fault_margin_rad = 0.01;
     p->workspace_z_min_m = -10.0;
     goal_limits_default(&p->goal);
-    p->observer_gain_1_s = 50.0; /* the largest gain that keeps |tau_ext| under 1 N*m in free motion with the
-                                  * encoder quantisation and the 180 rad/s filter (docs/obstacles.md) */
+    observer_params_default(&p->observer); /* = default.ini [observer] (observer_config.h) */
     p->stall_fault_s = 0.05; /* half the safety module's 0.1 s heartbeat timeout (wam.md, docs/faults.md) */
     p->admission_work_per_cycle = 150; /* make bench (goal_admission_*): ~55 us of work at most, verdicts in 9-22 cycles */
     /* [PRJ] enable's ease-in: every joint's torque limit ramps from 0 to tau_max in 0.02 s (10 cycles at
@@ -237,10 +236,17 @@ int app_ctl_init(app_ctl_t *a, const chain_model_t *m, const app_params_t *p, co
     }
     real_t k_obs[CHAIN_MAX_JOINTS];
     for (int i = 0; i < a->n; i++) {
-        k_obs[i] = r_from_double(p->observer_gain_1_s);
+        k_obs[i] = r_from_double(p->observer.gain_1_s);
     }
     if (mobs_init(&a->obs, a->n, r_from_double(a->dt_s), k_obs) != MOBS_OK) {
-        snprintf(err, errlen, "bad momentum observer gain %g 1/s (0 < gain x period <= 1)", p->observer_gain_1_s);
+        snprintf(err, errlen, "observer gain_1_s %g 1/s does not fit period %g s (0 < gain x period <= 1)",
+                 p->observer.gain_1_s, a->dt_s);
+        return -1;
+    }
+    if (!mobs_input_init(&a->obs_in, a->n, r_from_double(a->dt_s), r_from_double(p->observer.velocity_omega_rad_s),
+                         r_from_double(p->observer.difference_lag_periods))) {
+        snprintf(err, errlen, "observer velocity_omega_rad_s %g rad/s does not fit period %g s (0 < omega x period <= 2)",
+                 p->observer.velocity_omega_rad_s, a->dt_s);
         return -1;
     }
     supervisor_init(&a->sup);
@@ -999,6 +1005,7 @@ static bool cycle_measure(app_ctl_t *a, const real_t *q_meas, kin_state_t *ks, d
     memcpy(a->q, q_meas, sizeof(real_t) * (size_t)n);
     const real_t *qd = velocity_filter_update_dt(&a->vf, a->q, r_from_double(dt));
     memcpy(a->qd, qd, sizeof(real_t) * (size_t)n);
+    (void)mobs_input_rate(&a->obs_in, a->q, r_from_double(dt));
     memcpy(a->qd_sp_prev, a->qd_sp, sizeof a->qd_sp_prev);
     a->tm_valid = false;
 
@@ -1012,25 +1019,16 @@ static bool cycle_measure(app_ctl_t *a, const real_t *q_meas, kin_state_t *ks, d
     /* τ̂_ext from the torques applied during the last period (last cycle's command); the integral
      * restarts whenever they were not (torque off) or the period was not the observer's (a stall) */
     a->tau_ext_valid = false;
-    if (kin_ok && a->torque_was_on && dt <= 1.5 * a->dt_s) {
-        /* the momentum p = M·q̇ is built from the filtered rate, which lags q̇ by the filter: the torques
-         * it is integrated against go through the same low-pass, so the lag cancels instead of
-         * reading as an external torque whenever the arm accelerates */
-        for (int i = 0; i < n; i++) {
-            real_t x = a->tau[i];
-            a->tau_f[i] = r_add(r_mul(a->vf.b, r_add(x, a->tau_f_in_prev[i])), r_mul(a->vf.a, a->tau_f[i]));
-            a->tau_f_in_prev[i] = x;
-        }
-    }
+    /* the momentum p = M·q̇ is built from the observer's own filtered rate, which lags q̇ by its
+     * low-pass: the known torques it is integrated against go through the same low-pass, so the lag
+     * cancels instead of reading as an external torque whenever the arm accelerates (mobs_input_t) */
     if (kin_ok && a->torque_was_on && dt <= 1.5 * a->dt_s &&
-        mobs_update(&a->obs, a->m, ks, a->qd, a->tau_f, a->tau_ext) == MOBS_OK) {
+        mobs_update_aligned(&a->obs, &a->obs_in, a->m, ks, a->tau, a->tau_ext) == MOBS_OK) {
         a->tau_ext_valid = a->obs.started && a->obs_updates++ > 0;
     } else {
         mobs_reset(&a->obs);
         a->obs_updates = 0;
         memset(a->tau_ext, 0, sizeof a->tau_ext);
-        memcpy(a->tau_f, a->tau, sizeof a->tau_f);
-        memcpy(a->tau_f_in_prev, a->tau, sizeof a->tau_f_in_prev);
     }
     if (kin_ok && a->prox_fn != NULL && a->moving) {
         int np = a->prox_fn(a->prox_ctx, ks, a->prox, STRATEGY_MAX_PROXIMITIES);
@@ -1346,7 +1344,8 @@ void app_metrics_write_json(const app_ctl_t *a, FILE *f)
     fprintf(f, "  \"goals_refused\": %llu,\n", (unsigned long long)m->goals_refused);
     fprintf(f, "  \"goals_cancelled\": %llu,\n", (unsigned long long)m->goals_cancelled);
     fprintf(f, "  \"stalled_cycles\": %llu,\n", (unsigned long long)m->stalls);
-    json_num(f, "observer_gain_1_s", a->p.observer_gain_1_s, true);
+    json_num(f, "observer_gain_1_s", a->p.observer.gain_1_s, true);
+    json_num(f, "observer_velocity_omega_rad_s", a->p.observer.velocity_omega_rad_s, true);
     json_num(f, "ext_torque_max_nm", m->ext_torque_max_nm, true);
     fprintf(f, "  \"ext_torque_max_joint\": %d,\n", m->ext_torque_max_joint);
     json_num(f, "ext_torque_line_max_nm", m->ext_torque_line_max_nm, true);

@@ -22,6 +22,7 @@
 #include "filter.h"
 #include "goal_admission.h"
 #include "goal_config.h"
+#include "observer_config.h"
 #include "kinematics.h"
 #include "momentum_observer.h"
 #include "redundancy.h"
@@ -71,7 +72,8 @@ typedef struct {
     goal_limits_t goal;           /* every goal's limits: the controller file's [goal] (goal_config.h) */
     uint32_t admission_work_per_cycle; /* IK iterations a cycle spends admitting a goal (goal_admission.h) */
     double stall_fault_s;         /* a cycle spanning more than this (s, measured) is a fault */
-    double observer_gain_1_s;     /* the momentum observer's K (1/s): tau_ext for FCC/OA's torque rule */
+    observer_params_t observer;   /* the momentum observer's K and rate filter (tau_ext for FCC/OA's torque rule):
+                                   * the controller file's [observer] (observer_config.h) */
     double torque_ramp_s;         /* enable: each joint's torque limit ramps from 0 to tau_max over this (s, (0, 5]) */
     double torque_confirm_timeout_s; /* enable: every puck must confirm MODE = torque within this (s, (0, 5]) */
     servo_gains_t gains;
@@ -250,9 +252,8 @@ typedef struct {
 
     /* the external joint torques (momentum observer), what FCC/OA's torque rule sees */
     mobs_t obs;
+    mobs_input_t obs_in; /* its own rate estimate and the torques aligned with it (p.observer's ω) */
     real_t tau_ext[CHAIN_MAX_JOINTS]; /* N·m, 0 while not valid */
-    real_t tau_f[CHAIN_MAX_JOINTS];   /* the applied torques through the velocity filter's low-pass (N·m) */
-    real_t tau_f_in_prev[CHAIN_MAX_JOINTS];
     bool tau_ext_valid;
     bool torque_was_on; /* the last cycle commanded torques (the observer's input) */
     app_proximity_fn prox_fn; /* app_ctl_set_proximity_source */

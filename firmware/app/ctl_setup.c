@@ -8,6 +8,7 @@
 #include "controller_config.h"
 #include "goal_config.h"
 #include "ini_patch.h"
+#include "observer_config.h"
 #include "kinematics.h"
 #include "robot_config.h"
 #include "scalar_conv.h"
@@ -17,7 +18,7 @@ bool ctl_can_is_inproc(const char *name)
     return name != NULL && (strcmp(name, "inproc") == 0 || strncmp(name, "inproc:", 7) == 0);
 }
 
-/* The controller file with the scenario's [controller_set] patches, into S->P.rp and S->P.goal. */
+/* The controller file with the scenario's [controller_set] patches, into S->P.rp, S->P.goal and S->P.observer. */
 static int load_controller(ctl_setup_t *S, const ctl_args_t *A, char *err, size_t errlen)
 {
     const scenario_t *scn = &S->scn;
@@ -51,6 +52,10 @@ static int load_controller(ctl_setup_t *S, const ctl_args_t *A, char *err, size_
     if (cr == 0) {
         /* the same text's [goal]: the limits every goal is checked against */
         cr = goal_config_parse_string(text, name, &S->P.goal, err, errlen);
+    }
+    if (cr == 0) {
+        /* and its [observer]: the momentum observer's gain and rate filter */
+        cr = observer_config_parse_string(text, name, &S->P.observer, err, errlen);
     }
     free(text);
     if (cr != 0) {

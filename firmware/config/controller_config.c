@@ -330,6 +330,9 @@ static int handler(void *user, const char *section, const char *key, const char 
     if (strcmp(section, "goal") == 0) {
         return 1; /* the goal limits: goal_config.h loads them from the same file */
     }
+    if (strcmp(section, "observer") == 0) {
+        return 1; /* the momentum observer's: observer_config.h loads them from the same file */
+    }
     int sidx = strategy_section(section);
     if (sidx >= 0) {
         const strategy_t *st = strategy_table[sidx];

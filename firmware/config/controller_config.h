@@ -35,6 +35,7 @@
  *   [regionN]     (N = 1..8, in priority order) shape = box|azimuth|shell, policy, band_m,
  *                 box: min_m, max_m; azimuth: az_min_rad, az_max_rad; shell: r_min_m, r_max_m
  *   [goal]        skipped here: the goal limits, loaded from the same file by goal_config.h
+ *   [observer]    skipped here: the momentum observer's, loaded from the same file by observer_config.h
  *
  * Bound of the closed-loop gains (gain_pos_1_s, gain_rot_1_s): 0..1000 1/s
  * (CONTROLLER_GAIN_MAX_1_S). Why: the closed loop corrects the task error

@@ -29,6 +29,7 @@
 #include <stdbool.h>
 
 #include "chain.h"
+#include "filter.h"
 #include "kinematics.h"
 
 typedef enum {
@@ -67,6 +68,56 @@ void mobs_reset(mobs_t *o);
  */
 mobs_error_t mobs_update(mobs_t *o, const chain_model_t *m, const kin_state_t *ks, const real_t *qd,
                          const real_t *tau_applied_nm, real_t *tau_ext_nm);
+
+/*
+ * The observer's own rate (mobs_input_*, mobs_update_aligned): p = M·q̇_o is only as recent as q̇_o,
+ * and a low-pass of the differenced positions delays it. The known torques the momentum is
+ * integrated against, u = τ + Cᵀq̇_o − g, must be delayed alike, or every acceleration and every
+ * change of the gravity torque reads as an external torque: they go through the same low-pass (same
+ * coefficients, same period) before the integral, and through the backward difference's own lag λ
+ * (periods) too, as u_k − λ·(u_k − u_{k−1}): without it the residual is off by K·λ·T·M·q̈ (e.g.
+ * 0.025·M·q̈ at K = 50 1/s, 2 ms, λ = ¼). λ is where in the period the difference (q_k − q_{k−1})/T
+ * reads the rate: a plant whose torque is held over each period and whose rate is continuous has
+ * λ = ½ (the middle); the simulator's world (ODE's semi-implicit Euler in two 1 ms steps per 2 ms
+ * period: q moves with the step's new rate) has x_k = q̇_{k−1} + ¾·T·q̈, λ = ¼. The residual is then τ_ext through the low-pass
+ * and 1/(1 + s/K) in series: its delay ≈ 1/ω + 1/K + half a period (the difference), its
+ * encoder-quantisation noise grows with ω·K (the rate's own RMS noise: √2·b·δ/(T·√12) for a
+ * quantisation step δ, b = ωT/(2 + ωT)). Apart from the servo's rate filter, so that the observer
+ * picks its own trade-off (the servo's damping is tuned on its filter).
+ */
+typedef struct {
+    velocity_filter_t vf;                 /* backward difference + Tustin low-pass at ω (filter.h) */
+    real_t u_f[CHAIN_MAX_JOINTS];         /* the known torques u, half a period late, through the same low-pass (N·m) */
+    real_t u_prev[CHAIN_MAX_JOINTS];      /* last u (N·m) */
+    real_t uh_prev[CHAIN_MAX_JOINTS];     /* last u_k − λ·(u_k − u_{k−1}) (N·m) */
+    real_t lag_periods;                   /* λ, the difference's lag (periods, [0, 1]) */
+} mobs_input_t;
+
+/**
+ * Sets up the observer's rate for n joints, period dt_s (s), low-pass corner omega_rad_s (rad/s,
+ * 0 < ω·dt ≤ 2: beyond 2 the Tustin pole is negative and the estimate rings) and the difference's
+ * lag lag_periods (λ, periods, [0, 1]). Returns false on bad input.
+ */
+bool mobs_input_init(mobs_input_t *in, int n, real_t dt_s, real_t omega_rad_s, real_t lag_periods);
+
+/**
+ * Feeds one cycle's measured positions q (rad), taken dt_s (s) after the previous ones (≤ 0: the
+ * nominal period); call every cycle, observer running or not. Returns q̇_o (rad/s, n values).
+ */
+const real_t *mobs_input_rate(mobs_input_t *in, const real_t *q, real_t dt_s);
+
+/**
+ * mobs_update on the rate of in (the last mobs_input_rate) with the known torques
+ * u = τ_{k−1} + ½(β_{k−1} + β_k), λ periods late as the rate (u_k − λ·(u_k − u_{k−1})), and
+ * through in's low-pass (the coefficients of the last
+ * mobs_input_rate period). tau_applied_nm: the joint torques applied during the last period (N·m).
+ * The first update after init/reset captures p(0) and starts the low-pass on a zero history of u:
+ * the momentum was constant (dp/dt = u + τ_ext = 0) with no external torque, the assumption of r = 0
+ * at the start and of the rate low-pass's own start at rest. Same
+ * errors as mobs_update (then neither o nor in's torque low-pass changes).
+ */
+mobs_error_t mobs_update_aligned(mobs_t *o, mobs_input_t *in, const chain_model_t *m, const kin_state_t *ks,
+                                 const real_t *tau_applied_nm, real_t *tau_ext_nm);
 
 /** A constant English text for an error code. */
 const char *mobs_strerror(mobs_error_t e);

@@ -147,12 +147,25 @@ static void plant_accel(const chain_model_t *m, const double *q, const double *q
     tm_solve(M, n, qdd);
 }
 
+/* How the observer gets its rate and torques in run_wam_sine. */
+typedef enum {
+    RATE_EXACT,      /* the plant's q̇ and the applied τ */
+    RATE_OWN,        /* mobs_input: the observer's own filtered rate and the torques aligned with it */
+    RATE_UNALIGNED,  /* the filtered rate against the raw torques: what the alignment prevents */
+} rate_mode_t;
+
+typedef struct {
+    double free_max, track_max, last_err;
+} motion_result_t;
+
 /* The WAM 7 under PD + gravity along a joint sine, 2.5 s, a known external torque pulse during
  * [1.0, 1.6) s; RK4 plant (4 substeps per 2 ms period, torque held). The observer runs in the build's
- * scalar type on the plant's state. */
-static void test_tracks_known_torque_in_motion(void **s)
+ * scalar type on the plant's state, its rate and torques as mode says (omega_rad_s, lag: mobs_input's corner
+ * and difference lag; the plant holds each torque over the period, its rate is continuous: λ = ½);
+ * free motion counts from start_s (s). */
+static motion_result_t run_wam_sine(rate_mode_t mode, double omega_rad_s, double lag, double start_s)
 {
-    (void)s;
+    motion_result_t res = {0, 0, 0};
     chain_model_t m;
     ts_load_robot("wam7", &m);
     const int n = m.n_joints;
@@ -172,6 +185,8 @@ static void test_tracks_known_torque_in_motion(void **s)
     }
     mobs_t o;
     init_obs(&o, n);
+    mobs_input_t in;
+    assert_true(mobs_input_init(&in, n, r_from_double(DT), r_from_double(omega_rad_s), r_from_double(lag)));
     double free_max = 0, track_max = 0, last_err = 0, tau_prev[7] = {0};
     const double w = 2.0 * M_PI * 0.5;
     for (int k = 0; k < 1250; k++) { /* 2.5 s */
@@ -184,7 +199,14 @@ static void test_tracks_known_torque_in_motion(void **s)
         }
         kin_state_t ks;
         assert_int_equal(kinematics_compute(&m, qr, KIN_REF_TOOL, &ks), KIN_OK);
-        assert_int_equal(mobs_update(&o, &m, &ks, qdr, taur, rr), MOBS_OK);
+        if (mode == RATE_EXACT) {
+            assert_int_equal(mobs_update(&o, &m, &ks, qdr, taur, rr), MOBS_OK);
+        } else if (mode == RATE_OWN) {
+            (void)mobs_input_rate(&in, qr, r_from_double(DT));
+            assert_int_equal(mobs_update_aligned(&o, &in, &m, &ks, taur, rr), MOBS_OK);
+        } else {
+            assert_int_equal(mobs_update(&o, &m, &ks, mobs_input_rate(&in, qr, r_from_double(DT)), taur, rr), MOBS_OK);
+        }
         double g[7], tau[7] = {0};
         tm_gravity(&m, q, g);
         for (int i = 0; i < n; i++) {
@@ -204,7 +226,9 @@ static void test_tracks_known_torque_in_motion(void **s)
             }
             double err = fabs(r - ref);
             if (t < 1.0 || t > 2.0) {
-                free_max = fmax(free_max, fabs(r));
+                if (t >= start_s) {
+                    free_max = fmax(free_max, fabs(r));
+                }
             } else {
                 track_max = fmax(track_max, err);
             }
@@ -243,6 +267,20 @@ static void test_tracks_known_torque_in_motion(void **s)
             }
         }
     }
+    res.free_max = free_max;
+    res.track_max = track_max;
+    res.last_err = last_err;
+    return res;
+}
+
+/* The WAM 7 under PD + gravity along a joint sine, 2.5 s, a known external torque pulse during
+ * [1.0, 1.6) s; RK4 plant (4 substeps per 2 ms period, torque held). The observer runs in the build's
+ * scalar type on the plant's state. */
+static void test_tracks_known_torque_in_motion(void **s)
+{
+    (void)s;
+    motion_result_t r = run_wam_sine(RATE_EXACT, 180.0, 0.5, 0.0);
+    double free_max = r.free_max, track_max = r.track_max, last_err = r.last_err;
     print_message("observer (%s) vs independent plant: free |r| max %.4f N·m, tracking error max %.4f N·m, "
                   "settled %.4f N·m\n",
                   REAL_NAME, free_max, track_max, last_err);
@@ -251,12 +289,128 @@ static void test_tracks_known_torque_in_motion(void **s)
     assert_true(track_max < 0.25);                  /* includes the step edges, where the sample instant matters */
 }
 
+/* The same run with the observer's own rate (mobs_input: backward difference + Tustin at ω) and the
+ * applied torques through the same low-pass: free motion stays near 0 and the pulse is read to the
+ * same settled accuracy, at the libbarrett 180 rad/s and at the fastest corner 2/T = 1000 rad/s.
+ * Without the alignment (raw torques against the filtered rate) every acceleration reads as an
+ * external torque; without the difference's lag (λ = 0 on this λ = ½ plant) a part of it does. */
+static void test_own_rate_aligned_torques(void **s)
+{
+    (void)s;
+    const double omegas[2] = {180.0, 1000.0};
+    for (int w = 0; w < 2; w++) {
+        motion_result_t a0 = run_wam_sine(RATE_OWN, omegas[w], 0.5, 0.0);
+        motion_result_t a = run_wam_sine(RATE_OWN, omegas[w], 0.5, 0.1);
+        motion_result_t l0 = run_wam_sine(RATE_OWN, omegas[w], 0.0, 0.1);
+        motion_result_t u = run_wam_sine(RATE_UNALIGNED, omegas[w], 0.5, 0.1);
+        print_message("own rate (%s) at %.0f rad/s: free |r| max %.4f N·m (%.4f with the start), settled %.4f N·m; "
+                      "lag 0: free %.4f N·m; unaligned: free %.4f N·m\n",
+                      REAL_NAME, omegas[w], a.free_max, a0.free_max, a.last_err, l0.free_max, u.free_max);
+        /* free (from 0.1 s: the filters start at rest, the plant with a jolt) measured double / float / fixed:
+         * 180 rad/s 0.220 / 0.220 / 0.226, 1000 rad/s 0.068 / 0.071 / 0.097 N·m (the exact rate: 0.0024;
+         * what is left is M(q)·q̇_o against the low-pass of M(q)·q̇ at joint rates up to 2.5 rad/s);
+         * settled 0.066 / 0.066 / 0.071 and 0.022 / 0.022 / 0.056 N·m */
+        assert_true(a.free_max < (w == 0 ? 0.3 : 0.13));
+        assert_true(a.last_err < (w == 0 ? 0.1 : TOL(0.03, 0.03, 0.07)));
+        /* unaligned: 1.354 / 1.354 / 1.354 and 0.284 / 0.284 / 0.281 N·m */
+        assert_true(u.free_max > 2.5 * a.free_max);
+        /* the difference's half period left out (λ = 0 on this λ = ½ plant): 0.364 / 0.364 / 0.363 and
+         * 0.181 / 0.181 / 0.178 N·m */
+        assert_true(l0.free_max > 1.4 * a.free_max);
+    }
+}
+
+/* The rate's delay, against an analytic signal: under a constant acceleration α the Tustin low-pass of
+ * the backward difference settles on α·(t − T/2 − 1/ω) exactly (half a period for the difference,
+ * 1/ω for the Tustin pole: its ramp lag Σk·h_k/Σh_k is 1/(ωT) periods). */
+static void test_input_rate_delay(void **s)
+{
+    (void)s;
+    const double omegas[3] = {180.0, 500.0, 1000.0}, alpha = 2.0; /* rad/s² */
+    for (int w = 0; w < 3; w++) {
+        mobs_input_t in;
+        assert_true(mobs_input_init(&in, 1, r_from_double(DT), r_from_double(omegas[w]), R(0.5)));
+        double err = 0, t = 0;
+        for (int k = 0; k < 500; k++) { /* 1 s: the pole at 180 rad/s has decayed by e^-180 */
+            t = k * DT;
+            real_t q = r_from_double(0.5 * alpha * t * t);
+            const real_t *qd = mobs_input_rate(&in, &q, r_from_double(DT));
+            if (k > 400) {
+                double expect = alpha * (t - DT / 2 - 1.0 / omegas[w]);
+                err = fmax(err, fabs(r_to_double(qd[0]) - expect));
+            }
+        }
+        print_message("rate delay (%s) at %.0f rad/s: |q̇_o − α(t − T/2 − 1/ω)| max %.2e rad/s\n", REAL_NAME,
+                      omegas[w], err);
+        /* 1e-4 rad/s = a delay error of 0.05 ms at α = 2 rad/s²; fixed: Q12.20 steps of q (1e-6 rad) over T */
+        assert_true(err < TOL(1e-9, 2e-4, 2e-3));
+    }
+}
+
+/* The rate's noise from encoder quantisation, against its analytic value: the Tustin low-pass of the
+ * backward difference has impulse response b/T·(1, a, (a² − 1)·a^(k−2), ...), whose squares sum to
+ * 2·(b/T)²; a quantisation error uniform over a step δ (variance δ²/12, independent from cycle to
+ * cycle when the joint crosses many counts per cycle) gives the rate an RMS error of
+ * √2·b·δ/(T·√12). The WAM's J2 step (2π/(4096·28.25) rad); in double and float only (Q12.20's own
+ * step, 1e-6 rad, is 1/50 of δ but its products lose more). */
+static void test_input_rate_quantisation_noise(void **s)
+{
+    (void)s;
+#if defined(REAL_FIXED)
+    skip();
+#else
+    const double delta = 2.0 * M_PI / (4096.0 * 28.25), omegas[3] = {180.0, 500.0, 1000.0};
+    for (int w = 0; w < 3; w++) {
+        mobs_input_t in, clean;
+        assert_true(mobs_input_init(&in, 1, r_from_double(DT), r_from_double(omegas[w]), R(0.5)));
+        assert_true(mobs_input_init(&clean, 1, r_from_double(DT), r_from_double(omegas[w]), R(0.5)));
+        double sq = 0;
+        int cnt = 0;
+        for (int k = 0; k < 20000; k++) { /* 40 s of a 0.7 rad/s sine-modulated sweep */
+            double t = k * DT, qt = 0.3 * sin(2.33 * t) + 0.1 * t;
+            real_t qq = r_from_double(delta * floor(qt / delta + 0.5)), qc = r_from_double(qt);
+            double vq = r_to_double(mobs_input_rate(&in, &qq, r_from_double(DT))[0]);
+            double vc = r_to_double(mobs_input_rate(&clean, &qc, r_from_double(DT))[0]);
+            if (k > 1000) {
+                sq += (vq - vc) * (vq - vc);
+                cnt++;
+            }
+        }
+        double wt = omegas[w] * DT, b = wt / (2.0 + wt);
+        double rms = sqrt(sq / cnt), expect = sqrt(2.0) * b * delta / (DT * sqrt(12.0));
+        print_message("rate noise (%s) at %.0f rad/s: RMS %.3e rad/s, analytic %.3e\n", REAL_NAME, omegas[w], rms,
+                      expect);
+        assert_true(fabs(rms / expect - 1.0) < 0.1);
+    }
+#endif
+}
+
+static void test_input_bad_input(void **s)
+{
+    (void)s;
+    mobs_input_t in;
+    assert_false(mobs_input_init(&in, 0, R(0.002), R(180.0), R(0.5)));
+    assert_false(mobs_input_init(&in, 8, R(0.002), R(180.0), R(0.5)));
+    assert_false(mobs_input_init(&in, 7, R(0.0), R(180.0), R(0.5)));
+    assert_false(mobs_input_init(&in, 7, R(0.002), R(0.0), R(0.5)));
+    assert_false(mobs_input_init(&in, 7, R(0.002), R(1001.0), R(0.5))); /* ω·T > 2: the Tustin pole negative, rings */
+    assert_true(mobs_input_init(&in, 7, R(0.002), R(1000.0), R(0.5)));
+    assert_false(mobs_input_init(NULL, 7, R(0.002), R(180.0), R(0.5)));
+    assert_false(mobs_input_init(&in, 7, R(0.002), R(180.0), R(-0.1))); /* the lag: [0, 1] period */
+    assert_false(mobs_input_init(&in, 7, R(0.002), R(180.0), R(1.1)));
+    assert_true(mobs_input_init(&in, 7, R(0.002), R(180.0), R(0.0)));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_held_at_rest),
         cmocka_unit_test(test_bad_input),
         cmocka_unit_test(test_tracks_known_torque_in_motion),
+        cmocka_unit_test(test_own_rate_aligned_torques),
+        cmocka_unit_test(test_input_rate_delay),
+        cmocka_unit_test(test_input_rate_quantisation_noise),
+        cmocka_unit_test(test_input_bad_input),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

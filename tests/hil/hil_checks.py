@@ -115,7 +115,8 @@ def inproc():
               "config/scenarios/wam7_square_singular_approach.ini:hierarchy", "config/scenarios/wam7_default_gains.ini",
               "config/scenarios/wam7_escapable_wrist.ini:fixed", "config/scenarios/wam7_escapable_wrist.ini:hierarchy",
               "config/scenarios/wam7_obstacle_line.ini:hierarchy", "config/scenarios/wam7_obstacle_line.ini:fixed",
-              "config/scenarios/wam7_elbow_contact.ini:hierarchy", "config/scenarios/wam7_elbow_contact.ini:fixed"],
+              "config/scenarios/wam7_elbow_contact.ini:hierarchy", "config/scenarios/wam7_elbow_contact.ini:fixed",
+              "config/scenarios/wam7_elbow_contact.ini:optical", "config/scenarios/wam7_default_gains.ini:optical"],
         ["--transport", "inproc", "--no-plots"])
     hil(out + "-slow", ["config/scenarios/lau_wai_line.ini:slow_closed"], ["--transport", "inproc", "--short",
                                                                           "--no-plots"])
@@ -246,8 +247,9 @@ def inproc():
           (ch["ext_torque_clock_q_err_rad"] or -1, ch["ext_torque_err_cycles"], ch["ext_torque_err_rms_nm"] or -1,
            ch["ext_torque_err_rms_settled_nm"] or -1))
     # not met (docs/obstacles.md "Not met, and why"): printed, not counted
-    print("NOTE: wam7_elbow_contact ext_torque_err_rms_nm %.2f N*m against issue 17's 0.5 (the observer's "
-          "1/K = 20 ms lag on a contact torque that changes by up to 15 N*m within 20 ms; docs/obstacles.md)" %
+    print("NOTE: wam7_elbow_contact ext_torque_err_rms_nm %.2f N*m against issue 17's 0.5 on the magnetic "
+          "encoders (CTS 4096): the free-motion bar caps K x omega, the estimate's delay 1/K + 1/omega ~ 16 ms "
+          "on a contact torque that changes by up to 15 N*m within 20 ms; docs/obstacles.md)" %
           (ch["ext_torque_err_rms_nm"] or -1))
     check("wam7_elbow_contact: ext_torque_free_max_nm <= 1.0 away from the contact",
           ch["ext_torque_free_max_nm"] is not None and ch["ext_torque_free_max_nm"] <= 1.0,
@@ -256,6 +258,29 @@ def inproc():
     check("wam7_default_gains (0.5 m/s lines, no obstacle): ext_torque_free_max_nm <= 1.0",
           dg["ext_torque_free_max_nm"] is not None and dg["ext_torque_free_max_nm"] <= 1.0,
           "%.3f N*m" % (dg["ext_torque_free_max_nm"] or -1))
+    # the optical-encoder WAM (CTS 40960, wam.md §3.5) with its observer (K 300 1/s, omega 1000 rad/s): issue
+    # 17's observer bar met (docs/obstacles.md §5)
+    co = rep(out, "wam7_elbow_contact-optical")
+    do = rep(out, "wam7_default_gains-optical")
+    check("wam7_elbow_contact optical encoders: ext_torque_err_rms_nm <= 0.5 over the contact, free max <= 1.0 "
+          "(here and on wam7_default_gains' 0.5 m/s lines), detected <= 20 ms, the line completes (path <= 5 mm, "
+          "no fault)",
+          co["status"] == "completed" and not co["faults"] and (co["ext_torque_clock_q_err_rad"] or 1) <= 5e-4 and
+          co["ext_torque_err_rms_nm"] is not None and co["ext_torque_err_rms_nm"] <= 0.5 and
+          co["ext_torque_free_max_nm"] is not None and co["ext_torque_free_max_nm"] <= 1.0 and
+          do["status"] == "completed" and not do["faults"] and
+          do["ext_torque_free_max_nm"] is not None and do["ext_torque_free_max_nm"] <= 1.0 and
+          co["contact_detect_latency_ms"] is not None and 0 <= co["contact_detect_latency_ms"] <= 20 and
+          co["path_max_mm"] <= 5.0 and co["contact_force_max_n"] is not None and
+          co["contact_force_max_n"] <= 0.5 * (cf["contact_force_max_n"] or 0),
+          "RMS %.3f N*m over %s cycles, free max %.3f / %.3f N*m (default_gains), detected after %s ms, force max "
+          "%.0f N, path max %.2f mm, status %s / %s" %
+          (co["ext_torque_err_rms_nm"] or -1, co["ext_torque_err_cycles"], co["ext_torque_free_max_nm"] or -1,
+           do["ext_torque_free_max_nm"] or -1, co["contact_detect_latency_ms"], co["contact_force_max_n"] or -1,
+           co["path_max_mm"], co["status"], do["status"]))
+    print("NOTE: wam7_elbow_contact optical encoders: contact %s ms against the 300 ms bar (the fast estimate "
+          "ends FCC/OA's yield as soon as the contact torque falls to the threshold: the elbow rests on the pole; "
+          "docs/obstacles.md)" % co["contact_duration_ms"])
 
 
 def hierarchies(out):
