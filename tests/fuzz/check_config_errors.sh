@@ -151,6 +151,10 @@ check armctl-controller-unknown armctl $CT unknown controller bogus_gain "" -- -
 check armctl-controller-unit armctl $CT unit controller period_s "2 ms" -- --robot $R7 --controller @F@ "${CTL[@]}"
 check armctl-controller-range armctl $CT range controller task_dim 5 -- --robot $R7 --controller @F@ "${CTL[@]}"
 check armctl-controller-range0 armctl $CT range controller period_s 0 -- --robot $R7 --controller @F@ "${CTL[@]}"
+# the momentum observer's [observer] of the same file (observer_config.h)
+check armctl-observer-unknown armctl $CT unknown observer bogus_gain "" -- --robot $R7 --controller @F@ "${CTL[@]}"
+check armctl-observer-unit armctl $CT unit observer gain_1_s "100 1/s" -- --robot $R7 --controller @F@ "${CTL[@]}"
+check armctl-observer-range armctl $CT range observer velocity_omega_rad_s 0 -- --robot $R7 --controller @F@ "${CTL[@]}"
 # simulator config: armsim (and armctl --can inproc, which runs the simulated robot)
 for p in armctl armsim; do
     if [ $p = armctl ]; then args=(--scenario config/scenarios/rt_hold_wam7.ini --sim-config @F@ "${CTL[@]}"); else
