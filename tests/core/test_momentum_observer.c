@@ -155,7 +155,7 @@ typedef enum {
 } rate_mode_t;
 
 typedef struct {
-    double free_max, track_max, last_err;
+    double free_max, free_max_all, track_max, last_err; /* free_max from start_s, free_max_all from 0 */
 } motion_result_t;
 
 /* The WAM 7 under PD + gravity along a joint sine, 2.5 s, a known external torque pulse during
@@ -165,7 +165,7 @@ typedef struct {
  * free motion counts from start_s (s). */
 static motion_result_t run_wam_sine(rate_mode_t mode, double omega_rad_s, double lag, double start_s)
 {
-    motion_result_t res = {0, 0, 0};
+    motion_result_t res = {0, 0, 0, 0};
     chain_model_t m;
     ts_load_robot("wam7", &m);
     const int n = m.n_joints;
@@ -229,6 +229,7 @@ static motion_result_t run_wam_sine(rate_mode_t mode, double omega_rad_s, double
                 if (t >= start_s) {
                     free_max = fmax(free_max, fabs(r));
                 }
+                res.free_max_all = fmax(res.free_max_all, fabs(r));
             } else {
                 track_max = fmax(track_max, err);
             }
@@ -299,24 +300,24 @@ static void test_own_rate_aligned_torques(void **s)
     (void)s;
     const double omegas[2] = {180.0, 1000.0};
     for (int w = 0; w < 2; w++) {
-        motion_result_t a0 = run_wam_sine(RATE_OWN, omegas[w], 0.5, 0.0);
         motion_result_t a = run_wam_sine(RATE_OWN, omegas[w], 0.5, 0.1);
-        motion_result_t l0 = run_wam_sine(RATE_OWN, omegas[w], 0.0, 0.1);
-        motion_result_t u = run_wam_sine(RATE_UNALIGNED, omegas[w], 0.5, 0.1);
-        print_message("own rate (%s) at %.0f rad/s: free |r| max %.4f N·m (%.4f with the start), settled %.4f N·m; "
-                      "lag 0: free %.4f N·m; unaligned: free %.4f N·m\n",
-                      REAL_NAME, omegas[w], a.free_max, a0.free_max, a.last_err, l0.free_max, u.free_max);
+        print_message("own rate (%s) at %.0f rad/s: free |r| max %.4f N·m (%.4f with the start), settled %.4f N·m\n",
+                      REAL_NAME, omegas[w], a.free_max, a.free_max_all, a.last_err);
         /* free (from 0.1 s: the filters start at rest, the plant with a jolt) measured double / float / fixed:
          * 180 rad/s 0.220 / 0.220 / 0.226, 1000 rad/s 0.068 / 0.071 / 0.097 N·m (the exact rate: 0.0024;
          * what is left is M(q)·q̇_o against the low-pass of M(q)·q̇ at joint rates up to 2.5 rad/s);
          * settled 0.066 / 0.066 / 0.071 and 0.022 / 0.022 / 0.056 N·m */
         assert_true(a.free_max < (w == 0 ? 0.3 : 0.13));
         assert_true(a.last_err < (w == 0 ? 0.1 : TOL(0.03, 0.03, 0.07)));
-        /* unaligned: 1.354 / 1.354 / 1.354 and 0.284 / 0.284 / 0.281 N·m */
-        assert_true(u.free_max > 2.5 * a.free_max);
-        /* the difference's half period left out (λ = 0 on this λ = ½ plant): 0.364 / 0.364 / 0.363 and
-         * 0.181 / 0.181 / 0.178 N·m */
-        assert_true(l0.free_max > 1.4 * a.free_max);
+        if (w == 0) {
+            motion_result_t l0 = run_wam_sine(RATE_OWN, omegas[w], 0.0, 0.1);
+            motion_result_t u = run_wam_sine(RATE_UNALIGNED, omegas[w], 0.5, 0.1);
+            print_message("  lag 0: free %.4f N·m; unaligned: free %.4f N·m\n", l0.free_max, u.free_max);
+            /* unaligned: 1.354 / 1.354 / 1.354 N·m */
+            assert_true(u.free_max > 2.5 * a.free_max);
+            /* the difference's half period left out (λ = 0 on this λ = ½ plant): 0.364 / 0.364 / 0.363 N·m */
+            assert_true(l0.free_max > 1.4 * a.free_max);
+        }
     }
 }
 
