@@ -64,6 +64,7 @@ FUZZ_LDLIBS_bus_config := -linih -lm
 
 FUZZERS += controller_config
 FUZZ_SRCS_controller_config := tests/fuzz/fuzz_controller_config.c firmware/config/controller_config.c \
+	firmware/config/loop_config.c \
 	firmware/config/robot_config.c $(FUZZ_CFG) $(FUZZ_CORE)
 FUZZ_LDLIBS_controller_config := -linih -lm
 FUZZ_NOCOV_controller_config := $(FUZZ_CORE_NOCOV)

@@ -10,15 +10,18 @@
 #include "ini_patch.h"
 #include "observer_config.h"
 #include "kinematics.h"
+#include "loop_config.h"
 #include "robot_config.h"
 #include "scalar_conv.h"
+#include "servo_config.h"
 
 bool ctl_can_is_inproc(const char *name)
 {
     return name != NULL && (strcmp(name, "inproc") == 0 || strncmp(name, "inproc:", 7) == 0);
 }
 
-/* The controller file with the scenario's [controller_set] patches, into S->P.rp, S->P.goal and S->P.observer. */
+/* The controller file with the scenario's [controller_set] patches, into S->P.rp, S->P.goal, S->P.loop and
+ * S->P.observer. */
 static int load_controller(ctl_setup_t *S, const ctl_args_t *A, char *err, size_t errlen)
 {
     const scenario_t *scn = &S->scn;
@@ -52,6 +55,10 @@ static int load_controller(ctl_setup_t *S, const ctl_args_t *A, char *err, size_
     if (cr == 0) {
         /* the same text's [goal]: the limits every goal is checked against */
         cr = goal_config_parse_string(text, name, &S->P.goal, err, errlen);
+    }
+    if (cr == 0) {
+        /* and its loop parameters (velocity filter, profiles, admission, faults, enable) */
+        cr = loop_config_parse_string(text, name, &S->P.loop, err, errlen);
     }
     if (cr == 0) {
         /* and its [observer]: the momentum observer's gain and rate filter */
@@ -167,6 +174,14 @@ int ctl_setup_load(ctl_setup_t *S, const ctl_args_t *A, bool inproc, char *err, 
         return -1;
     }
     app_params_default(&S->P, &S->model);
+    servo_config_t servo;
+    if (servo_config_load(S->robot_path, &servo, err, errlen) != 0) {
+        return -1;
+    }
+    if (app_params_set_servo(&S->P, &S->model, &servo) != 0) {
+        snprintf(err, errlen, "%s: [servo] is for %d joints, the robot %d", S->robot_path, servo.n, S->model.n_joints);
+        return -1;
+    }
     if (load_controller(S, A, err, errlen) != 0) {
         return -1;
     }

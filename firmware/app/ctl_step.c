@@ -1,9 +1,11 @@
 #include "ctl_step.h"
 
+#include <errno.h>
 #include <math.h>
 #include <signal.h>
 #include <stdio.h>
 #include <string.h>
+#include <time.h>
 
 #include "ctl_goal.h"
 #include "ctl_obstacles.h"
@@ -273,7 +275,7 @@ static void control(ctl_t *c)
     }
     {   /* the pucks' MODE as the controller wants it: IDLE (safe hold) once per change, TORQUE confirmed */
         bool idled = false;
-        (void)wam_bus_pucks_mode(wb, out.pucks_idle ? PUCK_MODE_IDLE : PUCK_MODE_TORQUE, a->p.torque_confirm_timeout_s,
+        (void)wam_bus_pucks_mode(wb, out.pucks_idle ? PUCK_MODE_IDLE : PUCK_MODE_TORQUE, a->p.loop.torque_confirm_timeout_s,
                                  &idled);
         if (idled && !c->held && a->sup.state != SUP_IDLE && a->sup.state != SUP_INIT) {
             c->held = true;
@@ -297,6 +299,13 @@ static void control(ctl_t *c)
         fprintf(stderr, "armctl: fault injection: killing myself (SIGKILL) after cycle %lld\n", (long long)c->this_cycle);
         fflush(stderr);
         raise(SIGKILL);
+    }
+    if (c->cf.stall_s > 0 && c->this_cycle == c->cf.start_cycle) {
+        /* the host takes the CPU away after this cycle's torques: the pucks hold them (as a real
+         * puck holds its last torque), the next cycle measures the span (app_ctl_set_cycle_time) */
+        struct timespec ts = {(time_t)c->cf.stall_s, (long)((c->cf.stall_s - floor(c->cf.stall_s)) * 1e9)};
+        while (nanosleep(&ts, &ts) != 0 && errno == EINTR) {
+        }
     }
 }
 

@@ -260,6 +260,14 @@ def inproc():
           "%.3f N*m" % (dg["ext_torque_free_max_nm"] or -1))
     # the optical-encoder WAM (CTS 40960, wam.md §3.5) with its observer (K 300 1/s, omega 1000 rad/s): issue
     # 17's observer bar met (docs/obstacles.md §5)
+    # wam7_optical.ini is wam7.ini with CTS 40960: everything else must stay alike (a copy, no include)
+    def robot_lines(path):
+        with open(path) as fh:
+            return [ln for ln in fh if not ln.startswith("#") and not ln.startswith("cts_counts_per_rev")]
+    check("config/robots/wam7_optical.ini differs from wam7.ini only in cts_counts_per_rev (and its header)",
+          robot_lines("config/robots/wam7.ini") == robot_lines("config/robots/wam7_optical.ini"),
+          "%d / %d lines compared" % (len(robot_lines("config/robots/wam7.ini")),
+                                      len(robot_lines("config/robots/wam7_optical.ini"))))
     co = rep(out, "wam7_elbow_contact-optical")
     do = rep(out, "wam7_default_gains-optical")
     check("wam7_elbow_contact optical encoders: ext_torque_err_rms_nm <= 0.5 over the contact, free max <= 1.0 "
