@@ -22,6 +22,7 @@
 #include "filter.h"
 #include "goal_admission.h"
 #include "goal_config.h"
+#include "observer_config.h"
 #include "kinematics.h"
 #include "loop_config.h"
 #include "momentum_observer.h"
@@ -65,7 +66,8 @@ typedef struct {
                                    * controller file's [estimation] [trajectory] [admission] [faults]
                                    * [enable] (loop_config.h) */
     goal_limits_t goal;           /* every goal's limits: the controller file's [goal] (goal_config.h) */
-    double observer_gain_1_s;     /* the momentum observer's K (1/s): tau_ext for FCC/OA's torque rule */
+    observer_params_t observer;   /* the momentum observer's K and rate filter (tau_ext for FCC/OA's torque rule):
+                                   * the controller file's [observer] (observer_config.h) */
     servo_gains_t gains;          /* the robot file's [servo] (servo_config.h, app_params_set_servo) */
     redundancy_params_t rp;       /* the controller config (redundancy resolution) */
 } app_params_t;
@@ -253,9 +255,8 @@ typedef struct {
 
     /* the external joint torques (momentum observer), what FCC/OA's torque rule sees */
     mobs_t obs;
+    mobs_input_t obs_in; /* its own rate estimate and the torques aligned with it (p.observer's ω) */
     real_t tau_ext[CHAIN_MAX_JOINTS]; /* N·m, 0 while not valid */
-    real_t tau_f[CHAIN_MAX_JOINTS];   /* the applied torques through the velocity filter's low-pass (N·m) */
-    real_t tau_f_in_prev[CHAIN_MAX_JOINTS];
     bool tau_ext_valid;
     bool torque_was_on; /* the last cycle commanded torques (the observer's input) */
     app_proximity_fn prox_fn; /* app_ctl_set_proximity_source */

@@ -334,6 +334,9 @@ static int handler(void *user, const char *section, const char *key, const char 
     if (loop_config_owns_section(section)) {
         return 1; /* the loop's parameters: loop_config.h loads them from the same file */
     }
+    if (strcmp(section, "observer") == 0) {
+        return 1; /* the momentum observer's: observer_config.h loads them from the same file */
+    }
     int sidx = strategy_section(section);
     if (sidx >= 0) {
         const strategy_t *st = strategy_table[sidx];

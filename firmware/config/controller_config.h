@@ -38,6 +38,7 @@
  *   [estimation] [trajectory] [admission] [faults] [enable]
  *                 skipped here: the control loop's parameters, loaded from the same file by
  *                 loop_config.h
+ *   [observer]    skipped here: the momentum observer's, loaded from the same file by observer_config.h
  *
  * Bound of the closed-loop gains (gain_pos_1_s, gain_rot_1_s): 0..1000 1/s
  * (CONTROLLER_GAIN_MAX_1_S). Why: the closed loop corrects the task error

@@ -163,6 +163,10 @@ check armctl-loop-unit armctl $CT unit enable torque_ramp_s "20 ms" -- --robot $
 check armctl-loop-nan armctl $CT range faults tracking_fault_m nan -- --robot $R7 --controller @F@ "${CTL[@]}"
 check armctl-loop-range armctl $CT range faults velocity_fault_cycles 0 -- --robot $R7 --controller @F@ "${CTL[@]}"
 check armctl-loop-range-frac armctl $CT range trajectory home_vel_frac 1.5 -- --robot $R7 --controller @F@ "${CTL[@]}"
+# the momentum observer's [observer] of the same file (observer_config.h)
+check armctl-observer-unknown armctl $CT unknown observer bogus_gain "" -- --robot $R7 --controller @F@ "${CTL[@]}"
+check armctl-observer-unit armctl $CT unit observer gain_1_s "100 1/s" -- --robot $R7 --controller @F@ "${CTL[@]}"
+check armctl-observer-range armctl $CT range observer velocity_omega_rad_s 0 -- --robot $R7 --controller @F@ "${CTL[@]}"
 # simulator config: armsim (and armctl --can inproc, which runs the simulated robot)
 for p in armctl armsim; do
     if [ $p = armctl ]; then args=(--scenario config/scenarios/rt_hold_wam7.ini --sim-config @F@ "${CTL[@]}"); else
