@@ -26,6 +26,7 @@
 
 #include "cfg_parse.h"
 #include "kinematics.h"
+#include "rigid_body_dynamics.h"
 #include "robot_config.h"
 #include "scalar_conv.h"
 #include "singularity.h"
@@ -73,7 +74,8 @@ static void usage(FILE *f)
     fprintf(f,
             "usage: armkin --robot FILE.ini --q q1,...,qn [--fixed-joint K]\n"
             "              [--twist vx,vy,vz,wx,wy,wz | --velocity vx,vy,vz] [--ref tool|wrist]\n"
-            "Prints forward kinematics, the Jacobian, singularity measures and (with --twist or\n"
+            "Prints forward kinematics, the Jacobian, the joint-space inertia (with and without the\n"
+            "rotors), singularity measures and (with --twist or\n"
             "--velocity) the fixed-joint square solve as one JSON object. Numbers are decimal\n"
             "(no hex, inf or nan); lists are comma-separated, at most %d values.\n"
             "options:\n",
@@ -375,6 +377,19 @@ int main(int argc, char **argv)
     for (int r = 0; r < 6; r++) {
         printf(r ? ",\n               " : "");
         print_real_vec(ks.J.a[r], n);
+    }
+    /* the joint-space inertia (CRBA) with the rotors' reflected inertia and of the links alone */
+    printf("],\n  \"mass_matrix_kgm2\": [");
+    for (int w = 0; w < 2; w++) {
+        rbd_mat_t M;
+        rbd_mass_matrix(&m, &ks, w == 0, &M);
+        if (w == 1) {
+            printf("],\n  \"mass_matrix_links_kgm2\": [");
+        }
+        for (int r = 0; r < n; r++) {
+            printf(r ? ",\n               " : "");
+            print_real_vec(M.a[r], n);
+        }
     }
     printf("],\n  \"manipulability\": ");
     print_num(r_to_double(ms.manipulability));

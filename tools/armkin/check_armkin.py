@@ -68,6 +68,28 @@ check("armkin wam7 twist solve", ok, out + err)
 rc, out, err = run("--robot", W7, "--q", q, "--ref", "wrist")
 check("armkin wam7 --ref wrist", rc == 0 and json.loads(out)["ref"] == "wrist", out + err)
 
+# the joint-space inertia: symmetric, the links' plus the rotors' reflected inertia on the diagonal only
+# (the robot file's rotor_inertia_kgm2, in joint order), and positive definite (Cholesky)
+rc, out, err = run("--robot", W7, "--q", "0,0.1,0,1.7,-0.1,0.35,0")
+d = json.loads(out) if rc == 0 else {}
+rot = [float(l.split("=")[1].split(";")[0]) for l in open(W7) if l.strip().startswith("rotor_inertia_kgm2")]
+M, ML = d.get("mass_matrix_kgm2", []), d.get("mass_matrix_links_kgm2", [])
+ok = len(M) == 7 and len(ML) == 7 and len(rot) == 7
+ok = ok and all(abs(M[i][j] - M[j][i]) <= 1e-9 for i in range(7) for j in range(7))
+ok = ok and all(abs(M[i][j] - ML[i][j] - (rot[i] if i == j else 0.0)) <= 1e-6 for i in range(7) for j in range(7))
+if ok:
+    L = [[0.0] * 7 for _ in range(7)]
+    for i in range(7):
+        for j in range(i + 1):
+            v = M[i][j] - sum(L[i][k] * L[j][k] for k in range(j))
+            if i == j:
+                ok = ok and v > 0
+                L[i][i] = math.sqrt(max(v, 1e-30))
+            else:
+                L[i][j] = v / L[j][j]
+check("armkin wam7 mass matrix: symmetric, links + rotor inertias on the diagonal, positive definite", ok,
+      "rotors %s, diag %s" % (rot, [M[i][i] for i in range(len(M))]))
+
 # 4-DOF position-only, joint 3 fixed (the paper's experiment)
 Vp = [0.02, 0.01, -0.03]
 rc, out, err = run("--robot", W4, "--q", "0.3,0.5,-0.2,1.4", "--velocity", ",".join(map(str, Vp)), "--fixed-joint", "3")
