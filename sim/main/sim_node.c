@@ -545,7 +545,10 @@ int sim_node_run(sim_node_t *sn, int64_t budget_us)
         if (sn->lockstep && sn->stepping && sn->fault.lockstep_stall_s > 0 && timeout > 10000) {
             timeout = 10000;
         }
-        can_err_t ce = can_recv(sn->can, &in, timeout);
+        can_err_t ce = can_recv(sn->can, &in, sn->draining ? 0 : timeout);
+        if (sn->draining && ce != CAN_OK) {
+            break; /* nothing left on the bus */
+        }
         if (!sn->stepping) {
             sn->t_us = wall_us() - sn->wall0_us;
             int k = pucks_update(&sn->pk, sn->t_us, out, SN_MAX_OUT);
@@ -594,6 +597,14 @@ int sim_node_run(sim_node_t *sn, int64_t budget_us)
             }
         }
     }
+    return steps;
+}
+
+int sim_node_drain(sim_node_t *sn)
+{
+    sn->draining = true;
+    int steps = sim_node_run(sn, 1000000); /* bounded: 1 s of wall time at most */
+    sn->draining = false;
     return steps;
 }
 

@@ -133,6 +133,7 @@ typedef struct sim_node {
     sim_fault_t fault;
     bool fault_active;
     bool stopped;             /* fault.stop reached */
+    bool draining;            /* sim_node_drain: every frame already on the bus, then return (no wait) */
     bool stalled;             /* lockstep fell back to the wall clock (fault.lockstep_stall_s) */
     int64_t fault_step;       /* world step at the injection (-1: not yet) */
     int64_t idle_step;        /* first world step with the pucks out of TORQUE after the injection (-1) */
@@ -170,6 +171,14 @@ void sim_node_close(sim_node_t *sn);
  * world as the mode says. Returns the number of world steps taken.
  */
 int sim_node_run(sim_node_t *sn, int64_t budget_us);
+
+/**
+ * Serves every frame already on the bus as sim_node_run does (the world steps they complete in
+ * lockstep included), without waiting for more, then returns the steps taken: called when the
+ * controller has ended, so that its last frames (the safe hold) are answered in every run, not
+ * only when the robot's thread happened to read them before being stopped.
+ */
+int sim_node_drain(sim_node_t *sn);
 
 /** Ground truth of the current instant. */
 void sim_node_snapshot(const sim_node_t *sn, sim_snapshot_t *s);

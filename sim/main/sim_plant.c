@@ -159,6 +159,9 @@ static void *plant_main(void *arg)
             nanosleep(&ts, NULL);
         }
     }
+    if (!P.node.stopped) {
+        (void)sim_node_drain(&P.node); /* the controller's last frames, in every run (sim_node.h) */
+    }
     return NULL;
 }
 

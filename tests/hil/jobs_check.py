@@ -2,7 +2,7 @@
 """tests/hil/jobs_check.py - tools/hil --jobs N (issue 20): the short hubo_debris (2 piles x 4
 targets, 4 lockstep runs in-process) serially and with --jobs 2 gives identical report.json,
 ctl.json and sim.json files in every run folder and the experiment's report.json, except the
-wall-clock timing keys (TIMING below) and one shutdown-race count (SHUTDOWN_RACE). Also: the figures are not trivially equal (the reports hold
+wall-clock timing keys (TIMING below) and start-up's frame counts (STARTUP). Also: the figures are not trivially equal (the reports hold
 real numbers), and --jobs 0 is refused. Prints PASS:/FAIL: lines; exits 1 on any failure.
 """
 import json
@@ -16,10 +16,11 @@ BUILD = os.path.abspath(os.environ.get("BUILD", "build"))
 # measured on the wall clock: differ from run to run whatever the jobs
 TIMING = {"wall_s", "period_min_us", "period_mean_us", "period_max_us", "period_p99_us", "jitter_p99_us",
           "jitter_max_us", "compute_max_us", "opt_time_us", "opt_time_us_mean", "opt_time_us_max"}
-# in-process: the robot thread's count of CAN frames read, which includes or not the controller's
-# last safe-hold frames sent just before the thread is stopped (a shutdown race, armctl.c: safe_hold,
-# then plant.stop): +-1 frame from run to run, measured in make hubo-debris serial vs --jobs 2
-SHUTDOWN_RACE = {"sim_frames_rx"}
+# in-process: the robot thread's count of CAN frames read and its world steps once included or not the
+# controller's last safe-hold frames, sent just before the thread is stopped (a shutdown race: +-1 step,
+# +-4 frames, seen in make test); the thread now answers every frame on the bus before it ends
+# (sim_node_drain), so nothing here is excepted any more
+SHUTDOWN_RACE = set()
 # start-up runs on the wall clock (per-ID scan timeouts, retries, wait-for-idle polls): its frame
 # counts follow the host's load; the stepped run's counts and bus load (sim_node.c) do not
 STARTUP = {"sim_startup_frames_rx", "sim_startup_frames_tx"}
@@ -76,7 +77,7 @@ def main():
             diffs += ["%s%s" % (os.path.relpath(pa, a), p) for p in d]
             files += 1
             numbers += sum(1 for k, v in ja.items() if isinstance(v, float) and k not in TIMING)
-    check("the same reports serially and with --jobs 2 (timing keys, start-up frame counts and sim_frames_rx excepted)", files >= 9 and not diffs,
+    check("the same reports serially and with --jobs 2 (timing keys and start-up frame counts excepted)", files >= 9 and not diffs,
           "%d files compared, %d float figures at top level, differences: %s" %
           (files, numbers, ", ".join(diffs[:8]) or "none"))
     rep = json.load(open(os.path.join(b, "report.json")))
