@@ -25,7 +25,7 @@
  *   [selection]   candidates, lookahead_s, fixed_rate_frac, fixed_accel_frac, theta_pre_step_max_rad
  *   [hierarchy]   mode = rule|geometric, free_strategy, default_policy
  *   [fcc_oa]      torque_freeing_max_nm (one value, or one per joint), torque_band_nm,
- *                 proximity_margin_m, proximity_band_m, default_theta_rad
+ *                 proximity_margin_m, proximity_band_m, default_theta_rad, torque_hold_s
  *   [sjvem]       velocity_frac, velocity_band_frac, det_threshold, det_band, det_weight
  *   [mjac]        margin_rad, band_rad
  *   [ieo]         kinetic_weight

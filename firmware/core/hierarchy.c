@@ -65,6 +65,14 @@ void hierarchy_reset(hierarchy_state_t *st)
         }
         st->s[i].has_coef = false;
         st->s[i].active = false;
+        for (int j = 0; j < CHAIN_MAX_JOINTS; j++) {
+            st->s[i].memory[j] = R_ZERO;
+        }
+        st->s[i].t_mark_s = R_ZERO;
+        st->s[i].mark_value = R_ZERO;
+        st->s[i].mark_mu = R_ZERO;
+        st->s[i].marked = false;
+        st->s[i].held = false;
         st->s[i].self = i;
     }
     /* every trigger of the incident and prevention tiers, insertion-sorted (at most HIER_MAX_TRIGGERS) */
@@ -382,7 +390,7 @@ static real_t weigh_tier(const strategy_ctx_t *ctx, const hierarchy_state_t *st,
         }
         const strategy_trigger_t *tr = &s->trigger[st->line[l].trigger];
         int fired = -1;
-        real_t mu = tr->membership(ctx, ms, ctx->params->strategy_param[i], &fired);
+        real_t mu = tr->membership(ctx, ms, ctx->params->strategy_param[i], &st->s[i], &fired);
         real_t w = *first ? mu : r_mul(*rest, mu);
         add_weight(out->weight, i, w);
         taken = *first ? w : r_add(taken, w);
@@ -528,6 +536,12 @@ hierarchy_error_t hierarchy_select(const strategy_ctx_t *ctx, hierarchy_state_t 
     /* ---- weights: the incident tier's lines (both modes), then the prevention tier or the regions ---- */
     strategy_measures_t ms = {out->torque_ratio,   out->proximity_min_m, out->velocity_ratio, out->det_square,
                               out->limit_margin_rad, out->manipulability,  out->sing_class};
+    int n_s = strategy_count < STRATEGY_MAX ? strategy_count : STRATEGY_MAX;
+    for (int i = 0; i < n_s; i++) {
+        if (strategy_table[i]->observe != NULL) {
+            strategy_table[i]->observe(&st->s[i], ctx, &ms);
+        }
+    }
     real_t rest_inc = R_ONE;
     bool first = true;
     bool crisp_inc = false;
@@ -537,7 +551,6 @@ hierarchy_error_t hierarchy_select(const strategy_ctx_t *ctx, hierarchy_state_t 
     } else {
         weigh_rule(ctx, st, &ms, rest_inc, crisp_inc, out);
     }
-    int n_s = strategy_count < STRATEGY_MAX ? strategy_count : STRATEGY_MAX;
     unsigned need_lookahead = 0;
     out->active = 0;
     for (int i = 0; i < n_s; i++) {

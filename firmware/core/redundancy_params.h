@@ -87,6 +87,7 @@ typedef struct {
     real_t proximity_margin_m;    /* link–obstacle distance under this → incident */
     real_t proximity_band_m;
     real_t fcc_default_theta_rad; /* the redundant joint's default (paper: preset to 0) */
+    real_t fcc_torque_hold_s;     /* the torque rule stays on this long (s) after its last crisp firing */
 
     /* S/JVEM: prevention */
     real_t sjvem_velocity_frac;   /* θ̇_s: trigger when max |q̇_i| / qd_max_i exceeds it */

@@ -23,8 +23,10 @@ static real_t probe_cost(const strategy_state_t *s, const strategy_ctx_t *ctx, c
     return r_sq(r_div(r_sub(c->rate, rate), ctx->model->joint[ctx->k - 1].qd_max_rad_s));
 }
 
-static real_t probe_trigger(const strategy_ctx_t *ctx, const strategy_measures_t *m, const real_t *own, int *fired)
+static real_t probe_trigger(const strategy_ctx_t *ctx, const strategy_measures_t *m, const real_t *own,
+                            const strategy_state_t *s, int *fired)
 {
+    (void)s;
     (void)m;
     real_t theta = ctx->q[ctx->k - 1];
     *fired = r_gt(theta, own[PROBE_TRIGGER]) ? 0 : -1;

@@ -15,6 +15,7 @@
 #include "test_support.h"
 
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "dynamics.h"
@@ -163,6 +164,114 @@ static void test_fcc_torque_spike(void **state)
     assert_true(r.active[fcc] >= 290);
     assert_true(r.q3_end > q3_before + 0.1); /* yielded in the torque's direction */
     assert_true(r.max_pose_err <= POSE_TOL);
+}
+
+/* Two contacts on joint 3: +6 N·m over [0.1, 0.2) s, then, after the first incident's hold has run out,
+ * −4.5 N·m over [0.6, 0.65) s (threshold 3 N·m). */
+static void two_contacts(const chain_model_t *m, const real_t *q, double t, redundancy_input_t *in, void *user)
+{
+    (void)m;
+    (void)q;
+    (void)user;
+    static real_t tau[7];
+    for (int i = 0; i < 7; i++) {
+        tau[i] = R_ZERO;
+    }
+    tau[2] = (t >= 0.1 && t < 0.2) ? R(6.0) : ((t >= 0.6 && t < 0.65) ? R(-4.5) : R_ZERO);
+    in->tau_ext_nm = tau;
+}
+
+typedef struct {
+    int fired_on;    /* cycles the torque rule fired with the torque over the threshold */
+    int held[2];     /* cycles it fired after the first / the second contact's torque was gone */
+    int first_off;   /* first cycle after the first contact the rule did not fire (-1 none) */
+    double last_held_t[2];
+    double q3_at[4]; /* q3 at the end of the first contact, of its hold, at the second contact's end, of its hold */
+} hold_run_t;
+
+static hold_run_t run_two_contacts(const chain_model_t *m, const redundancy_params_t *p, const traj_t *tr)
+{
+    hold_run_t h;
+    memset(&h, 0, sizeof h);
+    h.first_off = -1;
+    redundancy_reset(&g_st, m, Q_REG);
+    int steps = (int)(1.0 / r_to_double(p->period_s) + 0.5);
+    double hold_s = r_to_double(p->fcc_torque_hold_s);
+    for (int k = 0; k < steps; k++) {
+        real_t qm[CHAIN_MAX_JOINTS];
+        memcpy(qm, g_st.q_cmd, sizeof qm);
+        redundancy_input_t in = {.q_meas = qm};
+        double t = r_to_double(g_st.t_s);
+        two_contacts(m, qm, t, &in, NULL);
+        redundancy_setpoint_t sp;
+        redundancy_telemetry_t tm;
+        assert_int_equal(redundancy_step(m, p, tr, &g_st, &in, &sp, &tm), RED_OK);
+        bool on = tm.hier.rule == HIER_RULE_FCC_TORQUE;
+        bool torque = !r_is_zero(in.tau_ext_nm[2]);
+        double q3 = r_to_double(g_st.q_cmd[2]);
+        h.fired_on += on && torque;
+        if (on && !torque) {
+            int c = t < 0.6 ? 0 : 1;
+            h.held[c]++;
+            h.last_held_t[c] = t;
+        }
+        if (!on && t >= 0.2 && t < 0.6 && h.first_off < 0) {
+            h.first_off = k;
+        }
+        if (t < 0.2) {
+            h.q3_at[0] = q3;
+        }
+        if (t < 0.2 + hold_s) {
+            h.q3_at[1] = q3;
+        }
+        if (t < 0.65) {
+            h.q3_at[2] = q3;
+        }
+        if (t < 0.65 + hold_s) {
+            h.q3_at[3] = q3;
+        }
+    }
+    return h;
+}
+
+/* FCC/OA's memory of a contact: the torque rule stays on for torque_hold_s after the torque dropped, yielding
+ * to the incident's peak torque, then releases; a fresh contact re-arms it with its own torque. */
+static void test_fcc_torque_hold(void **state)
+{
+    (void)state;
+    chain_model_t m;
+    redundancy_params_t p;
+    traj_t hold;
+    setup(&m, &p, Q_REG, &hold);
+    p.free_strategy = strategy_find("hold"); /* only the incident moves joint 3 */
+    double dt = r_to_double(p.period_s);
+    double hold_s = r_to_double(p.fcc_torque_hold_s);
+    int n_hold = (int)(hold_s / dt + 0.5);
+    hold_run_t h = run_two_contacts(&m, &p, &hold);
+    printf("  FCC/OA hold %.3f s: fired %d cycles over the threshold, held %d / %d cycles after the contacts "
+           "(last %.4f / %.4f s), q3 %.4f -> %.4f (first hold), %.4f -> %.4f rad (second hold)\n",
+           hold_s, h.fired_on, h.held[0], h.held[1], h.last_held_t[0], h.last_held_t[1], h.q3_at[0], h.q3_at[1],
+           h.q3_at[2], h.q3_at[3]);
+    assert_true(n_hold >= 50); /* the default holds (config/controllers/default.ini [fcc_oa] torque_hold_s) */
+    assert_true(h.fired_on >= (int)(0.15 / dt) - 2);
+    /* on for the hold after each contact, then off (±2 cycles: the fixed build's clock) */
+    assert_true(abs(h.held[0] - n_hold) <= 2);
+    assert_true(abs(h.held[1] - n_hold) <= 2);
+    assert_true(h.last_held_t[0] < 0.2 + hold_s + 2 * dt);
+    assert_true(h.last_held_t[1] < 0.65 + hold_s + 2 * dt);
+    /* held: the self-motion went on yielding in the contact's direction (+ for the first, − for the second:
+     * the fresh contact's memory, not the first's larger peak) */
+    assert_true(h.q3_at[1] > h.q3_at[0] + 0.02);
+    assert_true(h.q3_at[3] < h.q3_at[2] - 0.02);
+
+    /* the stateless rule (hold 0): off the first cycle without the torque, and no yield after it */
+    p.fcc_torque_hold_s = R_ZERO;
+    hold_run_t z = run_two_contacts(&m, &p, &hold);
+    printf("  FCC/OA hold 0: held %d / %d cycles, q3 %.4f -> %.4f rad after the first contact\n", z.held[0],
+           z.held[1], z.q3_at[0], z.q3_at[1]);
+    assert_int_equal(z.held[0], 0);
+    assert_int_equal(z.held[1], 0);
+    assert_true(fabs(z.q3_at[1] - z.q3_at[0]) < h.q3_at[1] - h.q3_at[0] - 0.01);
 }
 
 typedef struct {
@@ -451,6 +560,7 @@ int main(void)
         cmocka_unit_test(test_table),
         cmocka_unit_test(test_mjac_leaves_the_limit),
         cmocka_unit_test(test_fcc_torque_spike),
+        cmocka_unit_test(test_fcc_torque_hold),
         cmocka_unit_test(test_fcc_obstacle),
         cmocka_unit_test(test_fcc_obstacle_off_axis),
         cmocka_unit_test(test_sjvem_keeps_rates_legal),

@@ -286,10 +286,11 @@ def inproc():
           (co["ext_torque_err_rms_nm"] or -1, co["ext_torque_err_cycles"], co["ext_torque_free_max_nm"] or -1,
            do["ext_torque_free_max_nm"] or -1, co["contact_detect_latency_ms"], co["contact_force_max_n"] or -1,
            co["path_max_mm"], co["status"], do["status"]))
-    print("NOTE: wam7_elbow_contact optical encoders: contact %s ms against the 300 ms bar (the fast estimate "
-          "ends FCC/OA's yield as soon as the contact torque falls to the threshold: the elbow rests on the pole; "
-          "docs/obstacles.md)" % co["contact_duration_ms"])
-
+    # FCC/OA's torque rule holds the incident torque_hold_s after the torque drops (docs/obstacles.md §5): without
+    # the hold the fast estimate ended the yield at the threshold and the elbow rested on the pole for 532 ms
+    check("wam7_elbow_contact optical encoders: contact_duration_ms <= 300",
+          co["contact_duration_ms"] is not None and co["contact_duration_ms"] <= 300,
+          "%s ms (magnetic encoders %s ms)" % (co["contact_duration_ms"], ch["contact_duration_ms"]))
 
 def hierarchies(out):
     """lau_wai_hierarchies (tools/hil_compare.py): lau_wai_policies' line under the geometric hierarchy,

@@ -49,8 +49,10 @@ static real_t escape_cost(const strategy_state_t *s, const strategy_ctx_t *ctx, 
 /* The last line of the prevention tier: w under its threshold, when the singularity is escapable
  * (classified by the hierarchy at the top of the band, so an inescapable rank loss is known before w
  * enters it). */
-static real_t escape_trigger(const strategy_ctx_t *ctx, const strategy_measures_t *m, const real_t *own, int *fired)
+static real_t escape_trigger(const strategy_ctx_t *ctx, const strategy_measures_t *m, const real_t *own,
+                             const strategy_state_t *s, int *fired)
 {
+    (void)s;
     (void)own;
     const redundancy_params_t *p = ctx->params;
     *fired = -1;

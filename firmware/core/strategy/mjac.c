@@ -62,8 +62,10 @@ static void mjac_costs(const strategy_state_t *s, const strategy_ctx_t *ctx, con
 
 /* The second line of the prevention tier: a joint closer than mjac_margin_rad to a limit (a joint at its
  * limit stalls the motion, which only self-motion away from the limit undoes). */
-static real_t mjac_trigger(const strategy_ctx_t *ctx, const strategy_measures_t *m, const real_t *own, int *fired)
+static real_t mjac_trigger(const strategy_ctx_t *ctx, const strategy_measures_t *m, const real_t *own,
+                           const strategy_state_t *s, int *fired)
 {
+    (void)s;
     (void)own;
     const redundancy_params_t *p = ctx->params;
     *fired = r_lt(m->limit_margin_rad, p->mjac_margin_rad) ? 0 : -1;

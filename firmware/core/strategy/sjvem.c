@@ -56,8 +56,9 @@ static void sjvem_costs(const strategy_state_t *s, const strategy_ctx_t *ctx, co
  * square solve stops at det_min, a hard stop) and a joint rate over θ̇_s (third, after MJAC: the path
  * scaling keeps velocities legal anyway). The determinant is "bad" when small: −|det| against −threshold. */
 static real_t sjvem_det_trigger(const strategy_ctx_t *ctx, const strategy_measures_t *m, const real_t *own,
-                                int *fired)
+                                const strategy_state_t *s, int *fired)
 {
+    (void)s;
     (void)own;
     const redundancy_params_t *p = ctx->params;
     *fired = r_lt(m->det_square, p->sjvem_det_threshold) ? 0 : -1;
@@ -65,8 +66,9 @@ static real_t sjvem_det_trigger(const strategy_ctx_t *ctx, const strategy_measur
 }
 
 static real_t sjvem_velocity_trigger(const strategy_ctx_t *ctx, const strategy_measures_t *m, const real_t *own,
-                                     int *fired)
+                                     const strategy_state_t *s, int *fired)
 {
+    (void)s;
     (void)own;
     const redundancy_params_t *p = ctx->params;
     *fired = r_gt(m->velocity_ratio, p->sjvem_velocity_frac) ? 0 : -1;

@@ -95,6 +95,15 @@ typedef struct {
     real_t coef[3];       /* per-cycle coefficients of a cost quadratic in the rate (prepare()) */
     bool has_coef;        /* coef is valid this cycle */
     bool active;
+    /* Kept across cycles by observe() (called every cycle, active or not), cleared by hierarchy_reset:
+     * FCC/OA's memory of a contact (the joint torques of the incident's cycle of largest torque ratio,
+     * N m, and the controller time of the last cycle its torque rule fired, s). */
+    real_t memory[CHAIN_MAX_JOINTS];
+    real_t t_mark_s;
+    real_t mark_value;    /* the compared value memory was taken at (FCC/OA: that cycle's torque ratio) */
+    real_t mark_mu;       /* a membership kept while held (FCC/OA: its torque line's, at the last firing) */
+    bool marked;          /* an incident is on this cycle: memory, t_mark_s, mark_value are its own */
+    bool held;            /* this cycle the strategy keeps an incident it no longer measures (observe()) */
     int self;             /* the strategy's table index (hierarchy_reset): its own parameter block is
                              ctx->params->strategy_param[self] */
 } strategy_state_t;
@@ -202,13 +211,14 @@ typedef struct {
  * One line of the hierarchy's rule: the strategy's membership this cycle in
  * [0, 1] (hierarchy_membership of a compared value against a threshold with
  * a band), and in *fired the index in rules[] of the crisp rule that fires,
- * or -1. own is the strategy's own parameter block. Triggers of a tier are
+ * or -1. own is the strategy's own parameter block, s its state (after this cycle's observe()). Triggers of a tier are
  * taken in increasing order (the paper's strategies use 10, 20, 30, 40).
  */
 typedef struct {
     int order;
     strategy_rule_t rules[STRATEGY_TRIGGER_RULES];
-    real_t (*membership)(const strategy_ctx_t *ctx, const strategy_measures_t *m, const real_t *own, int *fired);
+    real_t (*membership)(const strategy_ctx_t *ctx, const strategy_measures_t *m, const real_t *own,
+                         const strategy_state_t *s, int *fired);
 } strategy_trigger_t;
 
 typedef struct {
@@ -216,6 +226,11 @@ typedef struct {
     unsigned needs;
     /** Called when the strategy's weight becomes > 0 (and at reset). May be NULL. */
     void (*init)(strategy_state_t *s, const strategy_ctx_t *ctx);
+    /**
+     * Called every cycle, active or not, with the compared values, before the triggers weigh: what the
+     * strategy remembers of earlier cycles (s->memory, t_mark_s, marked, held). May be NULL.
+     */
+    void (*observe)(strategy_state_t *s, const strategy_ctx_t *ctx, const strategy_measures_t *m);
     /** Called once per cycle while active, before the candidates are scored. May be NULL. */
     void (*prepare)(strategy_state_t *s, const strategy_ctx_t *ctx);
     /** The cost of one candidate (lower is better, dimensionless unless the file says otherwise). */
