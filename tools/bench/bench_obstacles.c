@@ -1,9 +1,11 @@
 /*
  * bench_obstacles - the costs of issue 17's building blocks on the WAM 7-DOF (double build):
- *   observer_ns                     one mobs_update (M by CRBA, Cᵀq̇, g, the residual), kinematics given
+ *   observer_ns                     one observer update as app_ctl runs it: mobs_input_rate (its own rate
+ *                                   from the measured q) + mobs_update_aligned (M by CRBA, Cᵀq̇, g, the
+ *                                   known torques' low-pass, the residual), kinematics given
  *   observer_mass_matrix_ns         rbd_mass_matrix alone
  *   observer_coriolis_ns            rbd_coriolis_transpose_qd alone
- *   observer_with_kinematics_ns     kinematics_compute + mobs_update
+ *   observer_with_kinematics_ns     kinematics_compute + that update
  *   proximity_us_wam7_8_obstacles   prox_compute: every link shape (6) against 8 obstacles (3 spheres,
  *                                   3 boxes, 2 cylinders placed around the arm, several within the
  *                                   influence radius), kinematics given
@@ -87,7 +89,8 @@ int main(int argc, char **argv)
     /* ---- observer ---- */
     double gains[7] = {100, 100, 100, 100, 100, 100, 100};
     mobs_t o;
-    if (mobs_init(&o, n, 0.002, gains) != MOBS_OK) {
+    mobs_input_t oi; /* default.ini [observer]: the rate low-pass at 180 rad/s, lag 1/4 period */
+    if (mobs_init(&o, n, 0.002, gains) != MOBS_OK || !mobs_input_init(&oi, n, 0.002, 180.0, 0.25)) {
         return 1;
     }
     static double blk[4][PASSES * NS / BLOCK];
@@ -97,7 +100,8 @@ int main(int argc, char **argv)
         for (int b = 0; b < NS / BLOCK; b++, nb++) {
             double r[7], t0 = now_ns();
             for (int k = b * BLOCK; k < (b + 1) * BLOCK; k++) {
-                mobs_update(&o, &m, &KS[k], QD[k], TAU[k], r);
+                (void)mobs_input_rate(&oi, Q[k], 0.002);
+                mobs_update_aligned(&o, &oi, &m, &KS[k], TAU[k], r);
             }
             double t1 = now_ns();
             rbd_mat_t M;
@@ -114,7 +118,8 @@ int main(int argc, char **argv)
             for (int k = b * BLOCK; k < (b + 1) * BLOCK; k++) {
                 kin_state_t ks;
                 kinematics_compute(&m, Q[k], KIN_REF_TOOL, &ks);
-                mobs_update(&o, &m, &ks, QD[k], TAU[k], r);
+                (void)mobs_input_rate(&oi, Q[k], 0.002);
+                mobs_update_aligned(&o, &oi, &m, &ks, TAU[k], r);
             }
             double t4 = now_ns();
             sink += r[0];
