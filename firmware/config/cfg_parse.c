@@ -231,6 +231,21 @@ int cfg_check_range(cfg_error_t *e, const char *section, const char *key, double
     return 0;
 }
 
+int cfg_set_real_key(cfg_error_t *e, const char *section, const cfg_real_key_t *k, const char *value, void *base)
+{
+    double v;
+    if (cfg_parse_double(value, &v) != 0) {
+        cfg_error(e, section, k->key, "'%s' is not a number", value);
+        return 0;
+    }
+    if (!(v > k->lo || (!k->lo_open && v == k->lo)) || !(v <= k->hi)) {
+        cfg_error(e, section, k->key, "%g outside %c%g, %g] %s", v, k->lo_open ? '(' : '[', k->lo, k->hi, k->unit);
+        return 0;
+    }
+    *(double *)(void *)((char *)base + k->off) = v;
+    return 1;
+}
+
 /* ---- the INI reader ---- */
 
 typedef struct {

@@ -87,6 +87,24 @@ int cfg_check_range(struct cfg_error_s *e, const char *section, const char *key,
 /** Parses one number (see above) into *out. Returns 0 or -1 (not a number). */
 int cfg_parse_double(const char *text, double *out);
 
+/** A real-valued key of a table-driven section loader: the double field at byte offset off of the
+ * loader's struct, its range (lo exclusive when lo_open, hi inclusive) and unit. */
+typedef struct {
+    const char *key;
+    size_t off;
+    double lo, hi;
+    bool lo_open;
+    const char *unit;
+} cfg_real_key_t;
+
+/**
+ * Parses value as a number (cfg_parse_double) into the double at base + k->off if it lies in k's
+ * range; otherwise records "[section] key: '<value>' is not a number" or "... <v> outside (lo, hi]
+ * <unit>" ('[' when the low end is included) in e. Returns 1 when set, 0 with the error recorded.
+ */
+int cfg_set_real_key(struct cfg_error_s *e, const char *section, const cfg_real_key_t *k, const char *value,
+                     void *base);
+
 /**
  * A decimal number only, len characters at s: [+-] digits [. digits] [e [+-] digits]; no hex, inf,
  * nan, blanks or pi; finite, neither beyond the doubles nor a denormal (ERANGE). The command-line

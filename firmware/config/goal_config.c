@@ -18,16 +18,8 @@ void goal_limits_default(goal_limits_t *l)
     l->quat_norm_tolerance = 1e-3;
 }
 
-/* A [goal] key: its field, and its bounds (lo exclusive when lo_open). */
-typedef struct {
-    const char *key;
-    size_t off;
-    double lo, hi;
-    bool lo_open;
-    const char *unit;
-} goal_key_t;
-
-static const goal_key_t goal_keys[] = {
+/* The [goal] keys: their fields and bounds (cfg_real_key_t: lo exclusive when lo_open). */
+static const cfg_real_key_t goal_keys[] = {
     {"speed_min_m_s", offsetof(goal_limits_t, speed_min_m_s), 0, 1, true, "m/s"},
     {"speed_max_m_s", offsetof(goal_limits_t, speed_max_m_s), 0, GOAL_SPEED_BOUND_M_S, true, "m/s"},
     {"angular_speed_default_rad_s", offsetof(goal_limits_t, angular_speed_default_rad_s), 0,
@@ -56,21 +48,9 @@ static int handler(void *user, const char *section, const char *key, const char 
         return 1; /* the controller loader's (controller_config.h) */
     }
     for (int k = 0; k < N_GOAL_KEYS; k++) {
-        const goal_key_t *gk = &goal_keys[k];
-        if (strcmp(key, gk->key) != 0) {
-            continue;
+        if (strcmp(key, goal_keys[k].key) == 0) {
+            return cfg_set_real_key(L->err, section, &goal_keys[k], value, L->l);
         }
-        double v;
-        if (cfg_parse_double(value, &v) != 0) {
-            cfg_error(L->err, section, key, "'%s' is not a number", value);
-            return 0;
-        }
-        if (!(v > gk->lo || (!gk->lo_open && v == gk->lo)) || !(v <= gk->hi)) {
-            cfg_error(L->err, section, key, "%g outside (%g, %g] %s", v, gk->lo, gk->hi, gk->unit);
-            return 0;
-        }
-        *(double *)(void *)((char *)L->l + gk->off) = v;
-        return 1;
     }
     cfg_error(L->err, section, key, "unknown key");
     return 0;

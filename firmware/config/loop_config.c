@@ -84,18 +84,8 @@ static int set_value(cfg_error_t *e, const loop_key_t *lk, const char *value, lo
         }
         return 1;
     }
-    double v;
-    if (cfg_parse_double(value, &v) != 0) {
-        cfg_error(e, lk->section, lk->key, "'%s' is not a number", value);
-        return 0;
-    }
-    if (!(v > lk->lo || (!lk->lo_open && v == lk->lo)) || !(v <= lk->hi)) {
-        cfg_error(e, lk->section, lk->key, "%g outside %c%g, %g] %s", v, lk->lo_open ? '(' : '[', lk->lo, lk->hi,
-                  lk->unit);
-        return 0;
-    }
-    *(double *)(void *)dst = v;
-    return 1;
+    const cfg_real_key_t rk = {lk->key, lk->off, lk->lo, lk->hi, lk->lo_open, lk->unit};
+    return cfg_set_real_key(e, lk->section, &rk, value, l);
 }
 
 typedef struct {

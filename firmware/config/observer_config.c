@@ -12,16 +12,8 @@ void observer_params_default(observer_params_t *o)
     o->difference_lag_periods = 0.25;
 }
 
-/* An [observer] key: its field and its bounds (lo exclusive when lo_open). */
-typedef struct {
-    const char *key;
-    size_t off;
-    double lo, hi;
-    bool lo_open;
-    const char *unit;
-} obs_key_t;
-
-static const obs_key_t obs_keys[] = {
+/* The [observer] keys: their fields and bounds (cfg_real_key_t: lo exclusive when lo_open). */
+static const cfg_real_key_t obs_keys[] = {
     {"gain_1_s", offsetof(observer_params_t, gain_1_s), 0, OBS_GAIN_BOUND_1_S, true, "1/s"},
     {"velocity_omega_rad_s", offsetof(observer_params_t, velocity_omega_rad_s), 0, OBS_OMEGA_BOUND_RAD_S, true,
      "rad/s"},
@@ -45,8 +37,7 @@ static int handler(void *user, const char *section, const char *key, const char 
         return 1; /* the controller loader's (controller_config.h) or [goal]'s (goal_config.h) */
     }
     for (int k = 0; k < N_OBS_KEYS; k++) {
-        const obs_key_t *ok = &obs_keys[k];
-        if (strcmp(key, ok->key) != 0) {
+        if (strcmp(key, obs_keys[k].key) != 0) {
             continue;
         }
         if (L->seen[k]) {
@@ -54,18 +45,7 @@ static int handler(void *user, const char *section, const char *key, const char 
             return 0;
         }
         L->seen[k] = true;
-        double v;
-        if (cfg_parse_double(value, &v) != 0) {
-            cfg_error(L->err, section, key, "'%s' is not a number", value);
-            return 0;
-        }
-        if (!(v > ok->lo || (!ok->lo_open && v == ok->lo)) || !(v <= ok->hi)) {
-            cfg_error(L->err, section, key, "%g outside %s%g, %g] %s", v, ok->lo_open ? "(" : "[", ok->lo, ok->hi,
-                      ok->unit);
-            return 0;
-        }
-        *(double *)(void *)((char *)L->o + ok->off) = v;
-        return 1;
+        return cfg_set_real_key(L->err, section, &obs_keys[k], value, L->o);
     }
     cfg_error(L->err, section, key, "unknown key");
     return 0;
