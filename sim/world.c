@@ -644,7 +644,7 @@ sim_world_t *sim_world_create(const chain_model_t *m, const sim_config_t *cfg, c
                      r_to_double(m->gravity_m_s2.x[2]));
     dWorldSetERP(w->world, cfg->world_erp);
     dWorldSetCFM(w->world, cfg->world_cfm);
-    dWorldSetContactSurfaceLayer(w->world, 0.0005);
+    dWorldSetContactSurfaceLayer(w->world, SIM_CONTACT_SURFACE_LAYER_M);
     for (int k = 0; k < w->n; k++) {
         w->b[k].id = dBodyCreate(w->world);
     }
@@ -867,6 +867,13 @@ static void near_callback(void *data, dGeomID o1, dGeomID o2)
         cfm = 1.0 / (hk + cd);
     }
     for (int i = 0; i < nc && w->n_contacts < SIM_MAX_CONTACTS; i++) {
+        const double depth_m = c[i].geom.depth;
+        if (k > 0) {
+            /* ODE corrects only the depth beyond the surface layer: inside it the contact has no spring,
+             * only the damper h·k + c (λ = −v/CFM), which depends on the step and carries a link's approach
+             * as an impact; a compliant object is its spring from the first overlap */
+            c[i].geom.depth += SIM_CONTACT_SURFACE_LAYER_M;
+        }
         c[i].surface.mode = dContactSoftERP | dContactSoftCFM | dContactApprox1;
         c[i].surface.mu = w->cfg.contact_mu;
         c[i].surface.soft_erp = erp;
@@ -883,7 +890,7 @@ static void near_callback(void *data, dGeomID o1, dGeomID o2)
             sc->normal[a] = c[i].geom.normal[a];
             sc->force_n[a] = 0;
         }
-        sc->depth_m = c[i].geom.depth;
+        sc->depth_m = depth_m;
         sc->a_kind = t1->kind;
         sc->a_index = t1->index;
         sc->b_kind = t2->kind;

@@ -29,6 +29,10 @@
 
 #define SIM_MAX_BODIES (SIM_MAX_JOINTS)
 #define SIM_MAX_CONTACTS 256
+/* ODE's contact surface layer (m): a rigid contact (the sim config's ERP/CFM) lets this much overlap go
+ * uncorrected, against jitter; a compliant object's contacts (contact_stiffness_n_m) are corrected from the
+ * first overlap, their spring's (world.c) */
+#define SIM_CONTACT_SURFACE_LAYER_M 0.0005
 
 typedef struct sim_world sim_world_t;
 

@@ -405,25 +405,111 @@ static double ball_depth(double dt_s, double k, double c)
     return depth;
 }
 
-/* An object's contact compliance is a spring-damper whatever the step: the ball rests at the depth where
- * k times the depth beyond ODE's 0.5 mm surface layer carries its weight, at 1 ms and at 0.25 ms steps. The
- * sim config's ERP/CFM (no compliance given) is a step-dependent spring, k = ERP / (h * CFM). */
+/* An object's contact compliance is a spring-damper whatever the step, from the first overlap: the ball rests at
+ * the depth where k times the depth carries its weight, at 1 ms and at 0.25 ms steps (ODE's 0.5 mm surface
+ * layer, which a rigid contact keeps, would add 0.5 mm). The sim config's ERP/CFM (no compliance given) is a
+ * step-dependent spring, k = ERP / (h * CFM). */
 static void test_contact_compliance(void **state)
 {
     (void)state;
-    const double layer = 0.0005, k = 2e3, c = 2 * sqrt(k * 1.0); /* critically damped for 1 kg */
+    const double layer = SIM_CONTACT_SURFACE_LAYER_M, k = 2e3, c = 2 * sqrt(k * 1.0); /* critically damped, 1 kg */
     for (int i = 0; i < 2; i++) {
         double h = i == 0 ? 1e-3 : 2.5e-4;
         double d = ball_depth(h, k, c);
-        print_message("compliant box, h = %.2g s: depth %.4f mm beyond the layer (m g / k = %.4f mm)\n", h,
-                      (d - layer) * 1e3, 9.81 / k * 1e3);
-        assert_near(d - layer, 9.81 / k, 0.05 * 9.81 / k);
+        print_message("compliant box, h = %.2g s: depth %.4f mm (m g / k = %.4f mm)\n", h, d * 1e3, 9.81 / k * 1e3);
+        assert_near(d, 9.81 / k, 0.05 * 9.81 / k);
     }
     /* without: ERP 0.2, CFM 1e-5 (config/sim/wam7.ini) are k = ERP / (h CFM) = 2e7 N/m at 1 ms and 8e7 N/m at
      * 0.25 ms: rigid, the ball stays within the surface layer */
     double d1 = ball_depth(1e-3, 0, 0) - layer, d4 = ball_depth(2.5e-4, 0, 0) - layer;
     print_message("sim config's ERP/CFM: %.3g / %.3g mm beyond the layer at 1 / 0.25 ms\n", d1 * 1e3, d4 * 1e3);
     assert_true(d1 < 5e-5 && d4 < 5e-5);
+}
+
+/* A 20 kg ball dropped 2 mm onto a box as stiff as the WAM's pole (config/scenes/wam7_pole.ini: 3.2e5 N/m,
+ * 340 N*s/m) with internal step dt_s: its deepest overlap (m) and largest contact force (N). */
+static void ball_impact(double dt_s, double k, double c, double *depth_max, double *force_max)
+{
+    chain_model_t m;
+    char err[512];
+    sim_config_t cfg;
+    ts_load_robot("wam7", &m);
+    if (sim_config_load("config/sim/wam7.ini", m.n_joints, &cfg, err, sizeof err) != 0) {
+        fail_msg("%s", err);
+    }
+    cfg.dt_s = dt_s;
+    sim_world_t *w = sim_world_create(&m, &cfg, err, sizeof err);
+    assert_non_null(w);
+    sim_object_t o;
+    memset(&o, 0, sizeof o);
+    o.shape = SIM_SHAPE_BOX;
+    o.size_m[0] = o.size_m[1] = o.size_m[2] = 0.2;
+    o.xyz_m[0] = 2.0;
+    o.contact_stiffness_n_m = k;
+    o.contact_damping_ns_m = c;
+    assert_int_equal(sim_world_add_object(w, &o), 0);
+    memset(&o, 0, sizeof o);
+    o.shape = SIM_SHAPE_SPHERE;
+    o.size_m[0] = 0.05;
+    o.xyz_m[0] = 2.0, o.xyz_m[2] = 0.1 + 0.05 + 0.002;
+    o.mass_kg = 20.0;
+    assert_int_equal(sim_world_add_object(w, &o), 1);
+    double G[SIM_MAX_JOINTS];
+    sim_world_gravity(w, G);
+    sim_world_set_torque(w, G);
+    sim_snapshot_t *s = malloc(sizeof *s);
+    assert_non_null(s);
+    *depth_max = 0, *force_max = 0;
+    int n_steps = (int)(0.06 / dt_s + 0.5); /* 20 ms of fall, the first bounce within the next 15 ms */
+    for (int k_step = 0; k_step < n_steps; k_step++) {
+        assert_int_equal(sim_world_step(w, dt_s), 0);
+        sim_world_snapshot(w, s);
+        double fz = 0;
+        for (int i = 0; i < s->n_contacts; i++) {
+            if (s->contact[i].a_kind == SIM_TOUCH_OBJECT && s->contact[i].b_kind == SIM_TOUCH_OBJECT) {
+                *depth_max = fmax(*depth_max, s->contact[i].depth_m);
+                fz += fabs(s->contact[i].force_n[2]);
+            }
+        }
+        *force_max = fmax(*force_max, fz);
+    }
+    free(s);
+    sim_world_destroy(w);
+}
+
+/* The compliant contact in motion: an impact on the pole's spring-damper reaches the overlap and force of
+ * m x'' = m g - k x - c x' (x >= 0 the overlap, from the ball's speed when it first touches, sqrt(2 g 2 mm)),
+ * at 1 ms and at 0.25 ms steps. Inside ODE's surface layer a contact has no spring, only the step-dependent
+ * damper h k + c: left there, the first 0.5 mm of every contact on the pole went uncompressed (the overlap
+ * ~0.5 mm deeper, the force after it step-dependent). */
+static void test_contact_compliance_impact(void **state)
+{
+    (void)state;
+    const double k = 3.2e5, c = 340, mass = 20.0, g = 9.81;
+    /* the reference: the fall and the contact at 1 us (semi-implicit Euler, as ODE) */
+    double x = -0.002, v = 0, x_ref = 0, f_ref = 0;
+    for (int i = 0; i < 60000; i++) {
+        double f = x > 0 ? fmax(0, k * x + c * v) : 0;
+        v += 1e-6 * (g - f / mass);
+        x += 1e-6 * v;
+        x_ref = fmax(x_ref, x);
+        f_ref = fmax(f_ref, f);
+    }
+    double d[2], f[2];
+    for (int i = 0; i < 2; i++) {
+        double h = i == 0 ? 1e-3 : 2.5e-4;
+        ball_impact(h, k, c, &d[i], &f[i]);
+        print_message("impact on the pole's spring, h = %.2g s: deepest %.3f mm (reference %.3f), force max %.0f N "
+                      "(reference %.0f)\n", h, d[i] * 1e3, x_ref * 1e3, f[i], f_ref);
+    }
+    /* measured: 1.879 / 2.014 mm, 609 / 649 N against 2.060 mm, 663 N; ODE's step is implicit, so at 1 ms
+     * (omega h = 0.13 for the 20 kg ball) it damps the bounce a little more than c does: closer at 0.25 ms.
+     * With the surface layer left uncorrected: 2.43 / 2.60 mm */
+    assert_near(d[1], x_ref, 0.04 * x_ref);
+    assert_near(f[1], f_ref, 0.04 * f_ref);
+    assert_near(d[0], x_ref, 0.12 * x_ref);
+    assert_near(f[0], f_ref, 0.12 * f_ref);
+    assert_true(fabs(d[1] - x_ref) < fabs(d[0] - x_ref));
 }
 
 int main(void)
@@ -438,6 +524,7 @@ int main(void)
         cmocka_unit_test(test_contact_external_torque),
         cmocka_unit_test(test_joint_stop),
         cmocka_unit_test(test_contact_compliance),
+        cmocka_unit_test(test_contact_compliance_impact),
         cmocka_unit_test(test_lockstep_deterministic),
         cmocka_unit_test(test_tool_pose_and_step_check),
     };
