@@ -22,6 +22,20 @@ static void world_joint_state(void *user, double *q, double *qd)
 {
     const sim_node_t *sn = user;
     sim_world_get_state(sn->w, q, qd);
+    if (!sn->lockstep && sn->stepping) {
+        /* real time: a puck samples its encoder when asked, and the world steps whole control periods, so
+         * the state its last step left is carried on at its rate to the request's instant. Without it a
+         * request read a position up to a period old: the controller, timing its cycles by its own clock,
+         * read a period's motion twice or not at all whenever its requests drifted across the world's
+         * step (a ±15 % rate spike through its filter, several N·m in the momentum observer: a false
+         * contact). Lockstep needs none: every request comes right after its step. */
+        double ahead = (double)(wall_us() - sn->next_step_wall_us) * 1e-6 + sn->period_s;
+        ahead = fmin(fmax(ahead, 0.0), 1.5 * sn->period_s); /* a step waits up to half a period (step_wait_us) */
+        int n = sim_world_n_joints(sn->w);
+        for (int j = 0; j < n && j < SIM_MAX_JOINTS; j++) {
+            q[j] += qd[j] * ahead;
+        }
+    }
 }
 
 static double world_point_speed(void *user)
@@ -474,13 +488,26 @@ static void step_world(sim_node_t *sn)
     }
 }
 
+/* Real time: how long past its scheduled instant a world step waits for the controller's torques (µs).
+ * A puck applies a torque when it receives it; the world steps whole periods, so it steps when a cycle's
+ * torques have all arrived (sim_node_run) and re-anchors its schedule there, and a step only falls due
+ * on the wall clock alone this long after its instant (the controller late or stalled: the pucks' last
+ * torques). Without the wait the world stepped on its own grid and a cycle's torques, arriving within
+ * the jitter of a step, were applied now at once and now a period late: the momentum observer, told
+ * the last command was applied over the last period, read each torque change of a late one as an
+ * external torque (3 N·m at the corners of wam7_default_gains' lines in real time). */
+static int64_t step_wait_us(const sim_node_t *sn)
+{
+    return (int64_t)llround(0.5 * sn->period_s * 1e6);
+}
+
 /* Real time: the world steps it owes at wall time now (µs), one period each, at once; far behind (a
  * debugger, an overload) it resynchronises instead of racing. Returns the steps taken. */
 static int catch_up(sim_node_t *sn, int64_t now)
 {
     int n = 0;
     const int64_t period_us = (int64_t)llround(sn->period_s * 1e6);
-    while (sn->next_step_wall_us <= now && !sn->stopped) {
+    while (sn->next_step_wall_us + step_wait_us(sn) <= now && !sn->stopped) {
         step_world(sn);
         n++;
         sn->next_step_wall_us += period_us;
@@ -524,7 +551,7 @@ int sim_node_run(sim_node_t *sn, int64_t budget_us)
         }
         int64_t timeout = end - now;
         if (!sn->lockstep && sn->stepping) {
-            int64_t to_step = sn->next_step_wall_us - now;
+            int64_t to_step = sn->next_step_wall_us + step_wait_us(sn) - now;
             if (to_step <= 0) {
                 steps += catch_up(sn, now);
                 continue;
@@ -588,12 +615,22 @@ int sim_node_run(sim_node_t *sn, int64_t budget_us)
             bus_time_cycle_init(&sn->cyc, sn->bus->bitrate_bit_s, (int64_t)llround(sn->period_s * 1e9));
             (void)bus_time_cycle_add(&sn->cyc, &in);
         }
-        if (sn->lockstep) {
-            sn->got_groups |= 1u << (in.id & 0xFu);
-            if ((sn->got_groups & sn->torque_groups) == sn->torque_groups) {
-                sn->got_groups = 0;
+        sn->got_groups |= 1u << (in.id & 0xFu);
+        if ((sn->got_groups & sn->torque_groups) == sn->torque_groups) {
+            sn->got_groups = 0;
+            if (sn->lockstep) {
                 step_world(sn);
                 steps++;
+            } else {
+                /* real time: the cycle's torques are in; a step due within the next 3/4 period (or
+                 * waiting for them, step_wait_us) is taken now with them, and the schedule follows */
+                const int64_t period_us = (int64_t)llround(sn->period_s * 1e6);
+                int64_t t_in = wall_us();
+                if (sn->next_step_wall_us - t_in <= period_us * 3 / 4 && !sn->stopped) {
+                    step_world(sn);
+                    steps++;
+                    sn->next_step_wall_us = t_in + period_us;
+                }
             }
         }
     }
