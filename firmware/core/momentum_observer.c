@@ -83,9 +83,11 @@ static mobs_error_t update(mobs_t *o, mobs_input_t *in, const chain_model_t *m, 
             z[i] = r_mac(o->dt_s, r_add(u_f[i], o->r[i]), o->z[i]);
             r[i] = r_mul(o->gain_1_s[i], r_sub(p[i], z[i]));
         } else {
-            u[i] = R_ZERO; /* the low-pass's history: constant momentum, no external torque */
-            uh[i] = R_ZERO;
-            u_f[i] = R_ZERO;
+            /* the low-pass's history: at the first start constant momentum, no external torque (u = 0);
+             * at a restart mid-run the current u, held (β_{k−1} unknown: β_k) */
+            u[i] = (in != NULL && in->u_primed) ? r_add(tau_applied_nm[i], beta[i]) : R_ZERO;
+            uh[i] = u[i];
+            u_f[i] = u[i];
             z[i] = p[i];
             r[i] = R_ZERO;
         }
@@ -108,6 +110,9 @@ static mobs_error_t update(mobs_t *o, mobs_input_t *in, const chain_model_t *m, 
         if (tau_ext_nm != NULL) {
             tau_ext_nm[i] = r[i];
         }
+    }
+    if (in != NULL) {
+        in->u_primed = true;
     }
     o->started = true;
     return MOBS_OK;
@@ -141,6 +146,7 @@ bool mobs_input_init(mobs_input_t *in, int n, real_t dt_s, real_t omega_rad_s, r
         in->uh_prev[i] = R_ZERO;
     }
     in->lag_periods = lag_periods;
+    in->u_primed = false;
     return true;
 }
 

@@ -91,6 +91,7 @@ typedef struct {
     real_t u_prev[CHAIN_MAX_JOINTS];      /* last u (N·m) */
     real_t uh_prev[CHAIN_MAX_JOINTS];     /* last u_k − λ·(u_k − u_{k−1}) (N·m) */
     real_t lag_periods;                   /* λ, the difference's lag (periods, [0, 1]) */
+    bool u_primed;                        /* an update has run since mobs_input_init: a restart is mid-run */
 } mobs_input_t;
 
 /**
@@ -111,9 +112,12 @@ const real_t *mobs_input_rate(mobs_input_t *in, const real_t *q, real_t dt_s);
  * u = τ_{k−1} + ½(β_{k−1} + β_k), λ periods late as the rate (u_k − λ·(u_k − u_{k−1})), and
  * through in's low-pass (the coefficients of the last
  * mobs_input_rate period). tau_applied_nm: the joint torques applied during the last period (N·m).
- * The first update after init/reset captures p(0) and starts the low-pass on a zero history of u:
- * the momentum was constant (dp/dt = u + τ_ext = 0) with no external torque, the assumption of r = 0
- * at the start and of the rate low-pass's own start at rest. Same
+ * The first update after init/reset captures p(0). The first one after mobs_input_init starts the
+ * low-pass on a zero history of u: the momentum was constant (dp/dt = u + τ_ext = 0) with no external
+ * torque, the assumption of r = 0 at the start and of the rate low-pass's own start at rest. A restart
+ * later (after mobs_reset: a host stall, the torque off) starts it settled on the current u, as if u had
+ * been constant: the arm may be moving and accelerating, and a zero history would read about u·K/ω of
+ * it as an external torque while the low-pass caught up (a false contact after every stall). Same
  * errors as mobs_update (then neither o nor in's torque low-pass changes).
  */
 mobs_error_t mobs_update_aligned(mobs_t *o, mobs_input_t *in, const chain_model_t *m, const kin_state_t *ks,

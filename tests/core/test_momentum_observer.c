@@ -162,8 +162,8 @@ typedef struct {
  * [1.0, 1.6) s; RK4 plant (4 substeps per 2 ms period, torque held). The observer runs in the build's
  * scalar type on the plant's state, its rate and torques as mode says (omega_rad_s, lag: mobs_input's corner
  * and difference lag; the plant holds each torque over the period, its rate is continuous: λ = ½);
- * free motion counts from start_s (s). */
-static motion_result_t run_wam_sine(rate_mode_t mode, double omega_rad_s, double lag, double start_s)
+ * free motion counts from start_s (s); reset_s >= 0: the observer is reset (mobs_reset) at that time. */
+static motion_result_t run_wam_sine(rate_mode_t mode, double omega_rad_s, double lag, double start_s, double reset_s)
 {
     motion_result_t res = {0, 0, 0, 0};
     chain_model_t m;
@@ -203,6 +203,9 @@ static motion_result_t run_wam_sine(rate_mode_t mode, double omega_rad_s, double
             assert_int_equal(mobs_update(&o, &m, &ks, qdr, taur, rr), MOBS_OK);
         } else if (mode == RATE_OWN) {
             (void)mobs_input_rate(&in, qr, r_from_double(DT));
+            if (reset_s >= 0 && fabs(t - reset_s) < 0.5 * DT) {
+                mobs_reset(&o); /* what the controller does after a host stall: restart mid-motion */
+            }
             assert_int_equal(mobs_update_aligned(&o, &in, &m, &ks, taur, rr), MOBS_OK);
         } else {
             assert_int_equal(mobs_update(&o, &m, &ks, mobs_input_rate(&in, qr, r_from_double(DT)), taur, rr), MOBS_OK);
@@ -280,7 +283,7 @@ static motion_result_t run_wam_sine(rate_mode_t mode, double omega_rad_s, double
 static void test_tracks_known_torque_in_motion(void **s)
 {
     (void)s;
-    motion_result_t r = run_wam_sine(RATE_EXACT, 180.0, 0.5, 0.0);
+    motion_result_t r = run_wam_sine(RATE_EXACT, 180.0, 0.5, 0.0, -1);
     double free_max = r.free_max, track_max = r.track_max, last_err = r.last_err;
     print_message("observer (%s) vs independent plant: free |r| max %.4f N·m, tracking error max %.4f N·m, "
                   "settled %.4f N·m\n",
@@ -300,7 +303,7 @@ static void test_own_rate_aligned_torques(void **s)
     (void)s;
     const double omegas[2] = {180.0, 1000.0};
     for (int w = 0; w < 2; w++) {
-        motion_result_t a = run_wam_sine(RATE_OWN, omegas[w], 0.5, 0.1);
+        motion_result_t a = run_wam_sine(RATE_OWN, omegas[w], 0.5, 0.1, -1);
         print_message("own rate (%s) at %.0f rad/s: free |r| max %.4f N·m (%.4f with the start), settled %.4f N·m\n",
                       REAL_NAME, omegas[w], a.free_max, a.free_max_all, a.last_err);
         /* free (from 0.1 s: the filters start at rest, the plant with a jolt) measured double / float / fixed:
@@ -310,8 +313,8 @@ static void test_own_rate_aligned_torques(void **s)
         assert_true(a.free_max < (w == 0 ? 0.3 : 0.13));
         assert_true(a.last_err < (w == 0 ? 0.1 : TOL(0.03, 0.03, 0.07)));
         if (w == 0) {
-            motion_result_t l0 = run_wam_sine(RATE_OWN, omegas[w], 0.0, 0.1);
-            motion_result_t u = run_wam_sine(RATE_UNALIGNED, omegas[w], 0.5, 0.1);
+            motion_result_t l0 = run_wam_sine(RATE_OWN, omegas[w], 0.0, 0.1, -1);
+            motion_result_t u = run_wam_sine(RATE_UNALIGNED, omegas[w], 0.5, 0.1, -1);
             print_message("  lag 0: free %.4f N·m; unaligned: free %.4f N·m\n", l0.free_max, u.free_max);
             /* unaligned: 1.354 / 1.354 / 1.354 N·m */
             assert_true(u.free_max > 2.5 * a.free_max);
@@ -319,6 +322,22 @@ static void test_own_rate_aligned_torques(void **s)
             assert_true(l0.free_max > 1.4 * a.free_max);
         }
     }
+}
+
+/* A restart mid-motion (the controller resets the observer after a host stall): the torque low-pass starts
+ * settled on the current known torques, so free motion after the restart reads as little as before it. With
+ * the first start's zero history the low-pass's catch-up read as an external torque (u·K/ω, the size of a
+ * contact on a moving arm). */
+static void test_restart_in_motion(void **s)
+{
+    (void)s;
+    motion_result_t a = run_wam_sine(RATE_OWN, 180.0, 0.5, 0.1, -1);
+    motion_result_t r = run_wam_sine(RATE_OWN, 180.0, 0.5, 0.1, 0.7); /* 0.7 s: joints near their fastest */
+    print_message("own rate (%s), reset at 0.7 s in motion: free |r| max %.4f N·m (no reset %.4f)\n", REAL_NAME,
+                  r.free_max, a.free_max);
+    /* measured double / float / fixed: 0.220 / 0.220 / 0.226 (as without the reset); with the zero history at
+     * the restart 1.547 N·m (double) */
+    assert_true(r.free_max < 1.2 * a.free_max + 0.02);
 }
 
 /* The rate's delay, against an analytic signal: under a constant acceleration α the Tustin low-pass of
@@ -409,6 +428,7 @@ int main(void)
         cmocka_unit_test(test_bad_input),
         cmocka_unit_test(test_tracks_known_torque_in_motion),
         cmocka_unit_test(test_own_rate_aligned_torques),
+        cmocka_unit_test(test_restart_in_motion),
         cmocka_unit_test(test_input_rate_delay),
         cmocka_unit_test(test_input_rate_quantisation_noise),
         cmocka_unit_test(test_input_bad_input),
