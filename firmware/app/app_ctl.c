@@ -377,9 +377,11 @@ static void goal_params(const app_ctl_t *a, const app_goal_t *g, redundancy_para
         gp->explicit_frequency_hz = r_from_double(g->sine_period_s > 0 ? 1.0 / g->sine_period_s : 0.0);
     }
     if (forced >= 0) {
-        /* one strategy decides: the other tiers never trigger */
+        /* one strategy decides: the other tiers never trigger, and its rate is its own (the path scaling
+         * alone keeps the limits, as in the paper's policies) */
         gp->mode = HIER_MODE_RULE;
         gp->free_strategy = forced;
+        gp->feasible_rates = false;
         for (int i = 0; i < CHAIN_MAX_JOINTS; i++) {
             gp->torque_freeing_max_nm[i] = R(1000.0);
         }

@@ -124,14 +124,15 @@ real_t hierarchy_region_distance(const region_t *r, vec3_t p, vec3_t shoulder)
     return r_neg(HIER_FAR_M);
 }
 
-/* The rate window reachable in one period (see hierarchy.h). */
-static void rate_window(const strategy_ctx_t *ctx, real_t *lo, real_t *hi)
+/* The rate window reachable in one period (see hierarchy.h); yield: the torque rule is on. */
+static void rate_window(const strategy_ctx_t *ctx, bool yield, real_t *lo, real_t *hi)
 {
     const redundancy_params_t *p = ctx->params;
     const chain_joint_t *jt = &ctx->model->joint[ctx->k - 1];
     real_t theta = ctx->q[ctx->k - 1];
     real_t prev = ctx->qd_prev[ctx->k - 1];
-    real_t a = r_mul(p->fixed_accel_frac, jt->qdd_max_rad_s2);
+    real_t a_frac = yield ? r_max(p->fixed_accel_frac, p->fcc_accel_frac) : p->fixed_accel_frac;
+    real_t a = r_mul(a_frac, jt->qdd_max_rad_s2);
     real_t v = r_min(r_mul(p->fixed_rate_frac, jt->qd_max_rad_s), r_div(p->theta_pre_step_max_rad, ctx->dt_s));
     real_t da = r_mul(a, ctx->dt_s);
     real_t room_hi = r_max(R_ZERO, r_sub(r_sub(jt->q_max_rad, p->limit_position_margin_rad), theta));
@@ -147,6 +148,24 @@ static void rate_window(const strategy_ctx_t *ctx, real_t *lo, real_t *hi)
         real_t x = r_gt(alo, vhi) ? alo : ahi;
         *lo = x;
         *hi = x;
+    }
+    if (ctx->rate_bounded) {
+        /* the rates whose self-motion leaves the path scaling an α (every joint within its velocity and
+         * acceleration bounds); out of reach this cycle: the window's end nearest to them */
+        real_t flo = r_max(*lo, ctx->rate_lo_rad_s);
+        real_t fhi = r_min(*hi, ctx->rate_hi_rad_s);
+        if (r_le(flo, fhi)) {
+            *lo = flo;
+            *hi = fhi;
+        } else {
+            /* out of the strategies' reach (fixed_accel_frac): their nearest rate, as fast as the joint's
+             * own acceleration bound (limit_accel_frac, which those rates already meet) allows */
+            real_t x = r_lt(ctx->rate_hi_rad_s, *lo) ? ctx->rate_hi_rad_s : ctx->rate_lo_rad_s;
+            real_t dl = r_mul(r_mul(p->limit_accel_frac, jt->qdd_max_rad_s2), ctx->dt_s);
+            x = r_clamp(x, r_sub(prev, dl), r_add(prev, dl));
+            *lo = x;
+            *hi = x;
+        }
     }
 }
 
@@ -576,7 +595,7 @@ hierarchy_error_t hierarchy_select(const strategy_ctx_t *ctx, hierarchy_state_t 
     /* ---- candidates ---- */
     real_t lo;
     real_t hi;
-    rate_window(ctx, &lo, &hi);
+    rate_window(ctx, out->rule == HIER_RULE_FCC_TORQUE, &lo, &hi);
     out->window_lo_rad_s = lo;
     out->window_hi_rad_s = hi;
     int nc = p->candidates;

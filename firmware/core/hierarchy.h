@@ -29,7 +29,10 @@
  * Search: the fixed joint's rate is confined to the window reachable in one
  * period, [θ̇_prev − a·Δt, θ̇_prev + a·Δt] ∩ [−v, v] ∩ braking-to-limit bounds
  * (a, v: fixed_accel_frac·qdd_max, fixed_rate_frac·qd_max, v also
- * <= theta_pre_step_max_rad/Δt). `candidates` evenly spaced rates of it are
+ * <= theta_pre_step_max_rad/Δt; while FCC/OA's torque rule fires or holds, a
+ * is fcc_accel_frac·qdd_max when larger: a link pressed on an obstacle
+ * yields as fast as the joint can change its rate, since the contact force
+ * grows with every millimetre the elbow goes on pressing). `candidates` evenly spaced rates of it are
  * evaluated. The square solve is linear in the rate, q̇ = a + θ̇_k·s
  * (square_jacobian_basis), so two solves serve every candidate (and the
  * nominal rate, and redundancy_step's final split); the look-ahead values

@@ -4,6 +4,11 @@
 
 /* Joint rates under this (rad/s) do not constrain the path scaling. */
 #define RED_TINY_RATE R(1e-6)
+/* With |det J_sq| in S/JVEM's det line the hierarchy's rates may break the acceleration bounds by this
+ * factor: at 1, the strategies could not steer off det → 0 and the solver stopped (wam7_default_gains_diagonal,
+ * the admission property's random lines); without any, 11x q̈max set-point steps remained on
+ * wam7_default_gains. */
+#define RED_SINGULAR_ACCEL_SCALE R(3.0)
 
 const char *redundancy_strerror(redundancy_error_t e)
 {
@@ -37,6 +42,7 @@ void redundancy_params_default(redundancy_params_t *p)
     p->lookahead_s = R(0.2);
     p->fixed_rate_frac = R(0.5);
     p->fixed_accel_frac = R(0.5);
+    p->feasible_rates = true;
     p->theta_pre_step_max_rad = R(0.004);
     p->search_reference = false;
     p->mode = HIER_MODE_RULE;
@@ -247,6 +253,203 @@ redundancy_scale_t redundancy_path_scale(const chain_model_t *m, const redundanc
     return s;
 }
 
+/* Whether some α ∈ [0, 1] keeps q̇ = α·a + rate·s within [l_i, u_i] for every joint (the fixed joint k:
+ * q̇_k = rate), with redundancy_path_scale's own interval arithmetic (alpha_interval), so the two agree. */
+static bool rate_feasible(int n, int k, real_t rate, const real_t *a, const real_t *s, const real_t *l,
+                          const real_t *u)
+{
+    real_t lo = R_ZERO;
+    real_t hi = R_ONE;
+    for (int i = 0; i < n; i++) {
+        real_t c = i == k - 1 ? rate : r_mul(rate, s[i]);
+        if (!alpha_interval(c, a[i], l[i], u[i], &lo, &hi)) {
+            return false;
+        }
+    }
+    return r_le(lo, hi);
+}
+
+/* Bisection steps for each end of the feasible rates: the window over 2^6, 0.5 mrad/s on the WAM. */
+#define RED_FEASIBLE_BISECT 6
+/* Golden-section steps at most for a feasible rate (it stops at the first): the window times 0.618^20. */
+#define RED_FEASIBLE_GOLDEN 20
+/* |α| bounds beyond this are as good as none (and stay inside Q12.20's range). */
+#define RED_ALPHA_FAR R(1000.0)
+
+/* num/den, clamped to ±RED_ALPHA_FAR without dividing when it would be beyond (den != 0). */
+static real_t far_div(real_t num, real_t den)
+{
+    if (r_ge(r_abs(num), r_mul(r_abs(den), RED_ALPHA_FAR))) {
+        bool neg = r_lt(num, R_ZERO) != r_lt(den, R_ZERO);
+        return neg ? r_neg(RED_ALPHA_FAR) : RED_ALPHA_FAR;
+    }
+    return r_div(num, den);
+}
+
+/* How far a rate is from feasible: max(lo − hi, the worst miss of a joint without a task part) of the
+ * α-interval of rate_feasible, <= 0 when feasible. Convex in the rate (a max of linear functions minus a
+ * min of linear ones), so its minimum is found by golden section; task parts under 1e-3 rad/s count as
+ * none here, with their α·a_i taken at its worst (a finder of a rate to start from: rate_feasible decides). */
+static real_t rate_margin(int n, int k, real_t rate, const real_t *a, const real_t *s, const real_t *l,
+                          const real_t *u)
+{
+    real_t lo = R_ZERO;
+    real_t hi = R_ONE;
+    real_t miss = r_neg(RED_ALPHA_FAR);
+    for (int i = 0; i < n; i++) {
+        real_t c = i == k - 1 ? rate : r_mul(rate, s[i]);
+        if (r_lt(r_abs(a[i]), R(1e-3))) {
+            real_t up = r_add(c, r_max(a[i], R_ZERO));
+            real_t dn = r_add(c, r_min(a[i], R_ZERO));
+            miss = r_max(miss, r_max(r_sub(l[i], dn), r_sub(up, u[i])));
+            continue;
+        }
+        real_t x1 = far_div(r_sub(l[i], c), a[i]);
+        real_t x2 = far_div(r_sub(u[i], c), a[i]);
+        if (r_lt(a[i], R_ZERO)) {
+            real_t t = x1;
+            x1 = x2;
+            x2 = t;
+        }
+        lo = r_max(lo, x1);
+        hi = r_min(hi, x2);
+    }
+    return r_max(r_sub(lo, hi), miss);
+}
+
+/* The feasible rates within [w_lo, w_hi] (rate_feasible; an interval): its ends when feasible, else a
+ * feasible rate (the middle, or the least infeasible one by golden section on rate_margin, with seed_ok:
+ * the rate seed, known feasible, when the others are not), then each end by bisection. */
+static bool feasible_within(int n, int k, const real_t *a, const real_t *s, const real_t *l, const real_t *u,
+                            real_t w_lo, real_t w_hi, bool seed_ok, real_t seed, real_t *lo, real_t *hi)
+{
+    bool f_lo = rate_feasible(n, k, w_lo, a, s, l, u);
+    bool f_hi = rate_feasible(n, k, w_hi, a, s, l, u);
+    if (f_lo && f_hi) {
+        *lo = w_lo;
+        *hi = w_hi;
+        return true;
+    }
+    real_t in = f_hi ? w_hi : w_lo;
+    bool found = f_lo || f_hi;
+    if (!found) {
+        in = r_mul(R(0.5), r_add(w_lo, w_hi)); /* the last rate, in steady motion mostly feasible */
+        found = rate_feasible(n, k, in, a, s, l, u);
+    }
+    if (!found && seed_ok) {
+        in = seed;
+        found = true;
+    }
+    if (!found) {
+        /* the least infeasible rate (golden section on the convex rate_margin), feasible or none is */
+        const real_t g = R(0.381966);
+        real_t x0 = w_lo;
+        real_t x3 = w_hi;
+        real_t x1 = r_mac(g, r_sub(x3, x0), x0);
+        real_t x2 = r_sub(x3, r_mul(g, r_sub(x3, x0)));
+        real_t m1 = rate_margin(n, k, x1, a, s, l, u);
+        real_t m2 = rate_margin(n, k, x2, a, s, l, u);
+        for (int it = 0; it < RED_FEASIBLE_GOLDEN && r_gt(m1, R_ZERO) && r_gt(m2, R_ZERO); it++) {
+            if (r_lt(m1, m2)) {
+                x3 = x2;
+                x2 = x1;
+                m2 = m1;
+                x1 = r_mac(g, r_sub(x3, x0), x0);
+                m1 = rate_margin(n, k, x1, a, s, l, u);
+            } else {
+                x0 = x1;
+                x1 = x2;
+                m1 = m2;
+                x2 = r_sub(x3, r_mul(g, r_sub(x3, x0)));
+                m2 = rate_margin(n, k, x2, a, s, l, u);
+            }
+        }
+        in = r_lt(m1, m2) ? x1 : x2;
+        found = rate_feasible(n, k, in, a, s, l, u);
+    }
+    if (!found) {
+        return false;
+    }
+    /* each end: bisection between the feasible rate and the range's end, keeping the feasible side */
+    for (int side = 0; side < 2; side++) {
+        bool f_end = side == 0 ? f_lo : f_hi;
+        real_t f = in;
+        real_t x = side == 0 ? w_lo : w_hi;
+        for (int it = 0; it < RED_FEASIBLE_BISECT && !f_end; it++) {
+            real_t mid = r_mul(R(0.5), r_add(x, f));
+            if (rate_feasible(n, k, mid, a, s, l, u)) {
+                f = mid;
+            } else {
+                x = mid;
+            }
+        }
+        if (side == 0) {
+            *lo = f_end ? w_lo : f;
+        } else {
+            *hi = f_end ? w_hi : f;
+        }
+    }
+    return true;
+}
+
+/* redundancy_feasible_rates on the joints' velocity bounds [−vneg_i, vpos_i] (velocity_bounds, computed once
+ * for the cycle's calls). */
+static bool feasible_rates_vb(const chain_model_t *m, const redundancy_params_t *p, const real_t *vneg,
+                              const real_t *vpos, const real_t *a, const real_t *s, const real_t *qd_prev,
+                              real_t accel, real_t *lo, real_t *hi)
+{
+    const int n = m->n_joints;
+    const int k = p->fixed_joint;
+    real_t l[CHAIN_MAX_JOINTS];
+    real_t u[CHAIN_MAX_JOINTS];
+    for (int i = 0; i < n; i++) {
+        l[i] = r_neg(vneg[i]);
+        u[i] = vpos[i];
+        if (r_gt(accel, R_ZERO)) {
+            real_t da = r_mul(r_mul(r_mul(accel, p->limit_accel_frac), m->joint[i].qdd_max_rad_s2), p->period_s);
+            l[i] = r_max(l[i], r_sub(qd_prev[i], da));
+            u[i] = r_min(u[i], r_add(qd_prev[i], da));
+        }
+        if (r_gt(l[i], u[i])) {
+            return false;
+        }
+    }
+    if (r_gt(accel, R_ZERO)) {
+        /* the fixed joint's own bounds (its reach this cycle) are the range searched */
+        return feasible_within(n, k, a, s, l, u, l[k - 1], u[k - 1], false, R_ZERO, lo, hi);
+    }
+    /* the velocity bounds alone: the fixed joint's reach at its acceleration bound first (all the
+     * hierarchy can use this cycle), then, when nothing there is feasible, its whole velocity range,
+     * where rate 0 is (α = 0: every joint at rest is within its bounds) */
+    real_t dl = r_mul(r_mul(p->limit_accel_frac, m->joint[k - 1].qdd_max_rad_s2), p->period_s);
+    real_t r_lo = r_max(l[k - 1], r_sub(qd_prev[k - 1], dl));
+    real_t r_hi = r_min(u[k - 1], r_add(qd_prev[k - 1], dl));
+    if (r_le(r_lo, r_hi) && feasible_within(n, k, a, s, l, u, r_lo, r_hi, false, R_ZERO, lo, hi)) {
+        return true;
+    }
+    return feasible_within(n, k, a, s, l, u, l[k - 1], u[k - 1], rate_feasible(n, k, R_ZERO, a, s, l, u), R_ZERO,
+                           lo, hi);
+}
+
+/* The joints' velocity bounds at q (velocity_bounds), n values each. */
+static void velocity_bounds_all(const chain_model_t *m, const redundancy_params_t *p, const real_t *q, real_t *vneg,
+                                real_t *vpos)
+{
+    for (int i = 0; i < m->n_joints; i++) {
+        velocity_bounds(&m->joint[i], p, q[i], &vneg[i], &vpos[i]);
+    }
+}
+
+bool redundancy_feasible_rates(const chain_model_t *m, const redundancy_params_t *p, const real_t *q,
+                               const real_t *a, const real_t *s, const real_t *qd_prev, real_t accel, real_t *lo,
+                               real_t *hi)
+{
+    real_t vneg[CHAIN_MAX_JOINTS];
+    real_t vpos[CHAIN_MAX_JOINTS];
+    velocity_bounds_all(m, p, q, vneg, vpos);
+    return feasible_rates_vb(m, p, vneg, vpos, a, s, qd_prev, accel, lo, hi);
+}
+
 static void hold_setpoints(const chain_model_t *m, redundancy_state_t *st, redundancy_setpoint_t *sp)
 {
     for (int i = 0; i < CHAIN_MAX_JOINTS; i++) {
@@ -377,6 +580,24 @@ redundancy_error_t redundancy_step(const chain_model_t *m, const redundancy_para
     ctx.t_s = st->t_s;
     ctx.dt_s = dt;
     ctx.lookahead_s = p->lookahead_s;
+    /* the rates the path scaling below can follow with every bound met (its velocity bounds are at the
+     * commanded q, as its own); with J_sq near singular (S/JVEM's det line) the acceleration bounds
+     * RED_SINGULAR_ACCEL_SCALE times wider: a singular J_sq stops the solver, and S/JVEM needs room to
+     * steer away; none with them: the velocity bounds alone */
+    ctx.rate_lo_rad_s = R_ZERO;
+    ctx.rate_hi_rad_s = R_ZERO;
+    bool near_singular = r_lt(r_abs(f.det), r_add(p->sjvem_det_threshold, p->sjvem_det_band));
+    real_t acc_scale = near_singular ? RED_SINGULAR_ACCEL_SCALE : R_ONE;
+    ctx.rate_bounded = false;
+    if (basis && p->feasible_rates) {
+        real_t vneg[CHAIN_MAX_JOINTS];
+        real_t vpos[CHAIN_MAX_JOINTS];
+        velocity_bounds_all(m, p, st->q_cmd, vneg, vpos);
+        ctx.rate_bounded = feasible_rates_vb(m, p, vneg, vpos, qd_task, qd_self, st->qd_cmd, acc_scale,
+                                             &ctx.rate_lo_rad_s, &ctx.rate_hi_rad_s) ||
+                           feasible_rates_vb(m, p, vneg, vpos, qd_task, qd_self, st->qd_cmd, R_ZERO,
+                                             &ctx.rate_lo_rad_s, &ctx.rate_hi_rad_s);
+    }
     hierarchy_error_t he = hierarchy_select(&ctx, &st->hier, &tm->hier);
     tm->sing_class = tm->hier.sing_class;
     if (he != HIER_OK) {

@@ -28,6 +28,14 @@
  * path: the hierarchy's choice (e.g. leaving a joint limit) stays effective
  * while the path waits.
  *
+ * So that these fallbacks stay fallbacks, the hierarchy chooses the fixed
+ * joint's rate among the rates for which some α ∈ [0, 1] meets every bound
+ * (redundancy_feasible_rates, passed in the strategy context): the
+ * self-motion of a strategy is no longer free to push another joint against
+ * its velocity bound, where the scaling then had to stop the path within one
+ * cycle (a set-point step of up to 1 rad/s, 60× q̈max, at the corners of
+ * wam7_default_gains' lines) or to break the acceleration bound.
+ *
  * Units: rad, rad/s, m, m/s, s; frames as kinematics.h (base frame).
  */
 #ifndef ARM_REDUNDANCY_H
@@ -119,6 +127,25 @@ typedef struct {
  */
 redundancy_scale_t redundancy_path_scale(const chain_model_t *m, const redundancy_params_t *p, const real_t *q,
                                          const real_t *c, const real_t *b, const real_t *qd_prev);
+
+/**
+ * The fixed joint's rates θ̇ (rad/s) for which some α ∈ [0, 1] keeps q̇ = α·a + θ̇·s (a: the task
+ * part, s: the self-motion per rad/s of the fixed joint, square_jacobian_basis; rad/s) within every
+ * joint's velocity/position bounds at q (rad) and, with accel > 0, within ±accel·limit_accel_frac·q̈max·Δt
+ * of qd_prev (rad/s; accel 1: the bound, 0: none): the bounds of redundancy_path_scale, tested with its own interval arithmetic, so
+ * that for a rate in [*lo, *hi] the scaling finds its α without a fallback. With accel, searched within
+ * the fixed joint's own bounds (its reach this cycle); without, within its reach at limit_accel_frac
+ * first, then its whole velocity range (where rate 0 is feasible: every joint at rest). The feasible
+ * rates of a range are one interval (the projection of a convex polygon in (α, θ̇)); when the range's
+ * ends are not feasible: its middle, then a golden-section search on a convex measure of
+ * infeasibility until a rate is (at most 20 steps), then 6 bisection steps for each end, on the
+ * feasible side (the ends to 1/64 of the range). Cost: 2 tests of n joints when the ends are
+ * feasible, about 15 mostly, at most ~35. Returns false (and leaves *lo, *hi) when none is found,
+ * e.g. with accel a joint past what braking at q̈max can reach.
+ */
+bool redundancy_feasible_rates(const chain_model_t *m, const redundancy_params_t *p, const real_t *q,
+                               const real_t *a, const real_t *s, const real_t *qd_prev, real_t accel, real_t *lo,
+                               real_t *hi);
 
 /** Checks params against the model (joint counts, ranges, positive gains; each strategy's parameters against
  * the ranges its file declares, strategy_params_check). RED_OK or RED_ERR_BAD_INPUT. */

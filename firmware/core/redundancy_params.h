@@ -73,6 +73,10 @@ typedef struct {
     real_t fixed_rate_frac;       /* |θ̇_pre| <= this · qd_max of the fixed joint */
     real_t fixed_accel_frac;      /* |θ̈_pre| <= this · qdd_max of the fixed joint */
     real_t theta_pre_step_max_rad; /* |θ_pre(k+1) − θ_pre(k)| <= this (the continuity band) */
+    bool feasible_rates;          /* default true (not in config): the hierarchy chooses among the rates the path
+                                     scaling can follow (redundancy_feasible_rates); false for the forced
+                                     policies, whose joint motion is prescribed (Policy 1 holds it: the
+                                     baselines stay the paper's) */
     bool search_reference;        /* tests only (default false, not in config): the search before issue 18,
                                      one square solve and one kinematics pass per candidate (hierarchy.h) */
 
@@ -88,6 +92,8 @@ typedef struct {
     real_t proximity_band_m;
     real_t fcc_default_theta_rad; /* the redundant joint's default (paper: preset to 0) */
     real_t fcc_torque_hold_s;     /* the torque rule stays on this long (s) after its last crisp firing */
+    real_t fcc_accel_frac;        /* while the torque rule is on: |θ̈_pre| <= this · qdd_max of the fixed joint
+                                     (the yield's; at least fixed_accel_frac) */
 
     /* S/JVEM: prevention */
     real_t sjvem_velocity_frac;   /* θ̇_s: trigger when max |q̇_i| / qd_max_i exceeds it */

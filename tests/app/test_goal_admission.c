@@ -333,7 +333,7 @@ static void test_admission_property(void **state)
     setup_scenario("config/scenarios/wam7_square_singular_approach.ini");
     lcg = 12345;
     double reach = app_reach_radius_m(&fx.m);
-    int accepted_lines = 0, refused = 0, holds = 0, checked_lines = 0;
+    int accepted_lines = 0, refused = 0, holds = 0, checked_lines = 0, runtime_stops = 0;
     int32_t last_checked = -1;
     char why[APP_REASON_LEN];
     for (int k = 0; k < 160; k++) {
@@ -363,7 +363,9 @@ static void test_admission_property(void **state)
         int r = app_ctl_submit_goal(&fx.a, &g, why, sizeof why);
         assert_true(fx.a.met.admission_ik_iterations_last <= ADMISSION_WORK_MAX);
         if (g.hold) {
-            assert_int_equal(r, 0);
+            if (r != 0) {
+                fail_msg("hold %d refused: %s (state %d)", k, why, (int)fx.a.sup.state);
+            }
             assert_int_equal(fx.a.queue_n, 0);
             step1();
             assert_false(fx.a.moving);
@@ -402,13 +404,19 @@ static void test_admission_property(void **state)
             }
         }
         if (fx.a.sup.state == SUP_FAULT) {
-            /* a runtime stop (path scaling, singularity) is allowed; the arm is reset and re-enabled */
+            /* a runtime stop (path scaling, singularity) is allowed; the arm is reset and re-enabled (the
+             * pucks confirm torque mode again, as the bus does after an enable) */
+            print_message("  runtime stop after goal %d: %s\n", (int)fx.a.goal.goal_id, fx.a.state_reason);
+            runtime_stops++;
             assert_int_equal(app_ctl_command(&fx.a, APP_CMD_RESET, "test"), 0);
             assert_int_equal(app_ctl_command(&fx.a, APP_CMD_ENABLE, "test"), 0);
+            app_ctl_set_pucks_torque(&fx.a, APP_TORQUE_CONFIRMED, "test: pucks in torque mode");
+            step1();
+            assert_int_equal(fx.a.sup.state, SUP_HOLD);
         }
     }
-    print_message("admission property: %d lines accepted (%d checked), %d refused, %d holds\n", accepted_lines,
-                  checked_lines, refused, holds);
+    print_message("admission property: %d lines accepted (%d checked), %d refused, %d holds, %d runtime stops\n",
+                  accepted_lines, checked_lines, refused, holds, runtime_stops);
     assert_true(accepted_lines >= 20);
     assert_true(refused >= 20);
     assert_true(checked_lines >= 10);

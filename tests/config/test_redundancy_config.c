@@ -26,7 +26,7 @@ static void test_default_ini_is_the_default(void **state)
         PAIR(period_s), PAIR(gain_pos_1_s), PAIR(gain_rot_1_s), PAIR(error_clamp_m), PAIR(error_clamp_rad),
         PAIR(det_min), PAIR(lookahead_s), PAIR(fixed_rate_frac), PAIR(fixed_accel_frac),
         PAIR(theta_pre_step_max_rad), PAIR(torque_band_nm), PAIR(proximity_margin_m), PAIR(proximity_band_m),
-        PAIR(fcc_default_theta_rad), PAIR(fcc_torque_hold_s), PAIR(sjvem_velocity_frac), PAIR(sjvem_velocity_band_frac),
+        PAIR(fcc_default_theta_rad), PAIR(fcc_torque_hold_s), PAIR(fcc_accel_frac), PAIR(sjvem_velocity_frac), PAIR(sjvem_velocity_band_frac),
         PAIR(sjvem_det_threshold), PAIR(sjvem_det_band), PAIR(sjvem_det_weight), PAIR(mjac_margin_rad),
         PAIR(mjac_band_rad), PAIR(ieo_kinetic_weight), PAIR(explicit_amplitude_rad), PAIR(explicit_frequency_hz),
         PAIR(escape_w_threshold), PAIR(escape_w_band), PAIR(escape_gain), PAIR(escape_fd_step_rad),

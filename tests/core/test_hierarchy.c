@@ -67,7 +67,8 @@ static void test_region_distance(void **state)
 
 typedef struct {
     double max_step;        /* |Δθ_pre| per cycle */
-    double max_rate_step;   /* |Δθ̇_pre| per cycle */
+    double max_rate_step;   /* |Δθ̇_pre| per cycle, FCC/OA's torque rule off */
+    double max_yield_step;  /* the same while it is on (the yield's acceleration, fcc_accel_frac) */
     double max_wsum_err;
     int transitions;        /* changes of the strategy with the largest weight */
     int blended;            /* cycles with two strategies weighted in (0.02, 0.98) */
@@ -104,7 +105,11 @@ static cont_t run_continuity(const chain_model_t *m, const redundancy_params_t *
         }
         double th = r_to_double(tm.theta_pre_rad), rate = r_to_double(tm.theta_pre_rate_rad_s);
         c.max_step = fmax(c.max_step, fabs(th - prev_theta));
-        c.max_rate_step = fmax(c.max_rate_step, fabs(rate - prev_rate));
+        if (tm.hier.rule == HIER_RULE_FCC_TORQUE) {
+            c.max_yield_step = fmax(c.max_yield_step, fabs(rate - prev_rate));
+        } else {
+            c.max_rate_step = fmax(c.max_rate_step, fabs(rate - prev_rate));
+        }
         prev_theta = th;
         prev_rate = rate;
         double ws = 0;
@@ -145,6 +150,10 @@ static void check_continuity(const chain_model_t *m, const redundancy_params_t *
     assert_int_equal(c->fails, 0);
     assert_true(c->max_step <= step_band + tol);
     assert_true(c->max_rate_step <= acc * dt + tol / dt * 1e-3 + TOL(1e-9, 1e-5, 2e-5));
+    /* the torque rule's yield accelerates at fcc_accel_frac (hierarchy.h); and no faster */
+    double acc_yield = fmax(acc, r_to_double(p->fcc_accel_frac) * r_to_double(m->joint[k].qdd_max_rad_s2));
+    printf("    yield: max |d rate| %.3e rad/s/cycle (a*dt %.3e)\n", c->max_yield_step, acc_yield * dt);
+    assert_true(c->max_yield_step <= acc_yield * dt + tol / dt * 1e-3 + TOL(1e-9, 1e-5, 2e-5));
     assert_true(c->max_wsum_err <= TOL(1e-9, 1e-5, 1e-4));
     assert_true(c->max_dev_m <= TOL(1e-4, 1e-4, 2e-4));
 }

@@ -297,12 +297,108 @@ static void test_wam7_line_hierarchy(void **state)
     }
 }
 
+/* redundancy_feasible_rates against brute force: for random configurations, task parts a, self-motions s
+ * and last commands near some α0·a + θ0·s, every rate it returns lets redundancy_path_scale meet every
+ * bound without a fallback (its ends and 9 rates between), and a scan of 2001 rates across the fixed
+ * joint's reach finds no such rate more than 2 window/2^6 outside it (nor any when it returns none): the
+ * brute force is path_scale itself. */
+static void test_feasible_rates_brute_force(void **state)
+{
+    (void)state;
+    chain_model_t m;
+    ts_load_robot("wam7", &m);
+    redundancy_params_t p;
+    redundancy_params_default(&p);
+    p.limit_position_margin_rad = R(0.05);
+    unsigned seed = 12345u;
+    int bounded = 0, whole = 0, none = 0;
+    for (int trial = 0; trial < 300; trial++) {
+        real_t q[7], a[7], sv[7], prev[7];
+        for (int i = 0; i < 7; i++) {
+            double lo = r_to_double(m.joint[i].q_min_rad), hi = r_to_double(m.joint[i].q_max_rad);
+            seed = seed * 1103515245u + 12345u;
+            q[i] = r_from_double(lo + (hi - lo) * ((seed >> 8) & 0xffff) / 65535.0);
+            seed = seed * 1103515245u + 12345u;
+            a[i] = r_from_double(1.2 * (((seed >> 8) & 0xffff) / 32767.5 - 1.0));
+            seed = seed * 1103515245u + 12345u;
+            sv[i] = r_from_double(1.5 * (((seed >> 8) & 0xffff) / 32767.5 - 1.0));
+        }
+        int k = p.fixed_joint;
+        a[k - 1] = R_ZERO;
+        sv[k - 1] = R_ONE;
+        /* the last command: some α0·a + θ0·s, off by up to 0.03 rad/s per joint (a cycle's change of a, s) */
+        seed = seed * 1103515245u + 12345u;
+        double alpha0 = ((seed >> 8) & 0xffff) / 65535.0;
+        seed = seed * 1103515245u + 12345u;
+        double theta0 = 0.6 * (((seed >> 8) & 0xffff) / 32767.5 - 1.0);
+        for (int i = 0; i < 7; i++) {
+            seed = seed * 1103515245u + 12345u;
+            double off = (trial % 3 == 0 ? 0.002 : 0.03) * (((seed >> 8) & 0xffff) / 32767.5 - 1.0);
+            prev[i] = r_from_double(alpha0 * r_to_double(a[i]) + theta0 * r_to_double(sv[i]) + off);
+        }
+        prev[k - 1] = r_from_double(theta0);
+        real_t lo, hi;
+        bool ok = redundancy_feasible_rates(&m, &p, q, a, sv, prev, R_ONE, &lo, &hi);
+        /* path_scale at a rate: no fallback (no accel violation, the self-motion unscaled) */
+        double kmin = -5, kmax = 5;
+        int n_scan = 2000, found_out = 0;
+        double w = 0;
+        {
+            double da = r_to_double(p.limit_accel_frac) * r_to_double(m.joint[k - 1].qdd_max_rad_s2) *
+                        r_to_double(p.period_s);
+            kmin = r_to_double(prev[k - 1]) - da;
+            kmax = r_to_double(prev[k - 1]) + da;
+            w = kmax - kmin;
+        }
+        for (int j = 0; j <= n_scan; j++) {
+            double rate = kmin + (kmax - kmin) * j / n_scan;
+            real_t c[7], b[7];
+            for (int i = 0; i < 7; i++) {
+                c[i] = r_mul(r_from_double(rate), sv[i]);
+                b[i] = a[i];
+            }
+            c[k - 1] = r_from_double(rate);
+            redundancy_scale_t sc = redundancy_path_scale(&m, &p, q, c, b, prev);
+            bool good = !sc.accel_violation && r_ge(sc.self_scale, R_ONE);
+            double tol = 2 * w / 64 + TOL(1e-9, 1e-5, 4e-5); /* 6 bisection steps per end */
+            if (good && (!ok || rate < r_to_double(lo) - tol || rate > r_to_double(hi) + tol)) {
+                found_out++;
+            }
+        }
+        assert_int_equal(found_out, 0);
+        if (!ok) {
+            none++;
+            continue;
+        }
+        for (int j = 0; j <= 10; j++) {
+            real_t rate = r_add(lo, r_mul(r_sub(hi, lo), r_from_double(j / 10.0)));
+            real_t c[7], b[7];
+            for (int i = 0; i < 7; i++) {
+                c[i] = r_mul(rate, sv[i]);
+                b[i] = a[i];
+            }
+            c[k - 1] = rate;
+            redundancy_scale_t sc = redundancy_path_scale(&m, &p, q, c, b, prev);
+            assert_false(sc.accel_violation);
+            assert_true(r_ge(sc.self_scale, R_ONE));
+        }
+        if (r_to_double(hi) - r_to_double(lo) >= w - 1e-9) {
+            whole++;
+        } else {
+            bounded++;
+        }
+    }
+    printf("  feasible rates: %d trials the whole window, %d bounded inside it, %d none\n", whole, bounded, none);
+    assert_true(whole >= 5 && bounded >= 20 && none >= 5); /* the random draws exercise every case */
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_wam4_line_fast),
         cmocka_unit_test(test_wam4_line_slow),
         cmocka_unit_test(test_wam7_line_hierarchy),
+        cmocka_unit_test(test_feasible_rates_brute_force),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -274,6 +274,62 @@ static void test_fcc_torque_hold(void **state)
     assert_true(fabs(z.q3_at[1] - z.q3_at[0]) < h.q3_at[1] - h.q3_at[0] - 0.01);
 }
 
+/* The yield's acceleration: while the torque rule is on, the fixed joint's rate window is
+ * ±fcc_accel_frac·qdd_max·Δt around the last rate (±fixed_accel_frac·qdd_max·Δt otherwise), and the yield
+ * (a cost linear in the rate) takes its edge: a link pressed on an obstacle moves off it as fast as the joint
+ * can change its rate. */
+static void yield_window(const chain_model_t *m, const redundancy_params_t *p, const traj_t *tr, double *w_free,
+                         double *w_on, double *step_on)
+{
+    redundancy_reset(&g_st, m, Q_REG);
+    *w_free = *w_on = *step_on = 0;
+    double prev = 0;
+    for (int k = 0; k < 100; k++) { /* 0.2 s; the torque (6 N·m on joint 3, threshold 3) from 0.1 s */
+        real_t qm[CHAIN_MAX_JOINTS];
+        memcpy(qm, g_st.q_cmd, sizeof qm);
+        real_t tau[CHAIN_MAX_JOINTS] = {R_ZERO};
+        tau[2] = k >= 50 ? R(6.0) : R_ZERO;
+        redundancy_input_t in = {.q_meas = qm, .tau_ext_nm = tau};
+        redundancy_setpoint_t sp;
+        redundancy_telemetry_t tm;
+        assert_int_equal(redundancy_step(m, p, tr, &g_st, &in, &sp, &tm), RED_OK);
+        double w = r_to_double(r_sub(tm.hier.window_hi_rad_s, tm.hier.window_lo_rad_s));
+        double rate = r_to_double(tm.hier.theta_rate_rad_s);
+        if (tm.hier.rule == HIER_RULE_FCC_TORQUE) {
+            *w_on = fmax(*w_on, w);
+            *step_on = fmax(*step_on, fabs(rate - prev));
+        } else if (k < 50) {
+            *w_free = fmax(*w_free, w);
+        }
+        prev = rate;
+    }
+}
+
+static void test_fcc_yield_acceleration(void **state)
+{
+    (void)state;
+    chain_model_t m;
+    redundancy_params_t p;
+    traj_t hold;
+    setup(&m, &p, Q_REG, &hold);
+    p.free_strategy = strategy_find("hold");
+    double dt = r_to_double(p.period_s), qdd = r_to_double(m.joint[2].qdd_max_rad_s2);
+    double fixed = r_to_double(p.fixed_accel_frac), fcc = r_to_double(p.fcc_accel_frac);
+    double w_free, w_on, step_on;
+    yield_window(&m, &p, &hold, &w_free, &w_on, &step_on);
+    printf("  FCC/OA yield: rate window %.4f rad/s in free motion, %.4f with the torque rule on (2 a dt: %.4f / "
+           "%.4f), largest rate step %.4f rad/s\n", w_free, w_on, 2 * fixed * qdd * dt, 2 * fcc * qdd * dt, step_on);
+    assert_true(fcc > fixed); /* the default (config/controllers/default.ini [fcc_oa] accel_frac) */
+    assert_near(w_free, 2 * fixed * qdd * dt, 1e-3);
+    assert_near(w_on, 2 * fcc * qdd * dt, 1e-3);
+    assert_near(step_on, fcc * qdd * dt, 1e-3);
+    /* accel_frac = fixed_accel_frac: the incident accelerates no faster than free motion */
+    p.fcc_accel_frac = p.fixed_accel_frac;
+    yield_window(&m, &p, &hold, &w_free, &w_on, &step_on);
+    assert_near(w_on, 2 * fixed * qdd * dt, 1e-3);
+    assert_near(step_on, fixed * qdd * dt, 1e-3);
+}
+
 typedef struct {
     vec3_t elbow0;
     vec3_t normal;
@@ -561,6 +617,7 @@ int main(void)
         cmocka_unit_test(test_mjac_leaves_the_limit),
         cmocka_unit_test(test_fcc_torque_spike),
         cmocka_unit_test(test_fcc_torque_hold),
+        cmocka_unit_test(test_fcc_yield_acceleration),
         cmocka_unit_test(test_fcc_obstacle),
         cmocka_unit_test(test_fcc_obstacle_off_axis),
         cmocka_unit_test(test_sjvem_keeps_rates_legal),

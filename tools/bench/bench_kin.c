@@ -48,7 +48,7 @@ enum { OP_FK, OP_JAC, OP_SQ, OP_VEL, OP_MEAS, OP_KINMEAS, N_KIN_OPS };
 enum { OP_STEP = N_KIN_OPS, OP_STEP_SEARCH, OP_STEP_LOOKAHEAD, OP_STEP_LIMITS, N_CORE_OPS };
 static const char *const core_names[N_CORE_OPS] = {
     "fk", "jacobian", "square_solve", "velocity_solve", "measure_classify", "kin_measures",
-    "full_step (redundancy_step)", "  search (hierarchy_select)", "  look-ahead (candidates)", "  limits (path scaling)"};
+    "full_step (redundancy_step)", "  search (hierarchy_select)", "  look-ahead (candidates)", "  limits (feasible rates + path scaling)"};
 
 static double now_ns(void)
 {
@@ -194,8 +194,13 @@ static void step_op(int op, const chain_model_t *m, const real_t *q, const kin_s
         break;
     }
     case OP_STEP_LIMITS: {
+        /* as redundancy_step runs them: the rates the scaling can follow (for the hierarchy), then the scaling */
+        real_t lo = R_ZERO, hi = R_ZERO;
+        if (!redundancy_feasible_rates(m, &g_params, q, fx->qd_task, fx->qd_self, fx->st.qd_cmd, R_ONE, &lo, &hi)) {
+            (void)redundancy_feasible_rates(m, &g_params, q, fx->qd_task, fx->qd_self, fx->st.qd_cmd, R_ZERO, &lo, &hi);
+        }
         redundancy_scale_t sc = redundancy_path_scale(m, &g_params, q, fx->c, fx->b, fx->st.qd_cmd);
-        sink = sc.alpha;
+        sink = r_add(sc.alpha, lo);
         break;
     }
     default:

@@ -140,6 +140,7 @@ static const strategy_param_t fcc_oa_params[] = {
     STRATEGY_PARAM_FIELD("default_theta_rad", "rad", STRATEGY_PARAM_REAL, 0.0, STRATEGY_ANY, fcc_default_theta_rad),
     STRATEGY_PARAM_FIELD("torque_hold_s", "s", STRATEGY_PARAM_REAL, 0.15, STRATEGY_BETWEEN(0.0, 10.0),
                          fcc_torque_hold_s),
+    STRATEGY_PARAM_FIELD("accel_frac", "1", STRATEGY_PARAM_REAL, 1.0, STRATEGY_BETWEEN(0.0, 1.0), fcc_accel_frac),
 };
 
 static const strategy_trigger_t fcc_oa_triggers[] = {

@@ -74,6 +74,12 @@ typedef struct {
      * candidate has its own solve and strategies use c->qd alone. */
     const real_t *qd_task;     /* rad/s */
     const real_t *qd_self;     /* rad/s per rad/s of the fixed joint */
+    /* The fixed joint's rates the path scaling can follow (redundancy_feasible_rates: some α ∈ [0, 1]
+     * keeps every joint within its bounds); the hierarchy's window is confined to them when
+     * rate_bounded (redundancy_step sets it; false: the fixed joint's own window alone). */
+    bool rate_bounded;
+    real_t rate_lo_rad_s;
+    real_t rate_hi_rad_s;
 } strategy_ctx_t;
 
 /** One evaluated candidate rate of the fixed joint. */
