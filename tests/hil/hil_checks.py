@@ -258,11 +258,16 @@ def inproc():
         print("NOTE: tools/observer_bound.py did not run: %s" % e)
     d1 = (bound.get("delay_rms_nm") or {}).get("1")
     s2 = (bound.get("sigma_tau_nm") or {}).get("2")
+    with open(os.path.join(out, "wam7_elbow_contact-hierarchy", "truth.csv")) as fh:
+        tg = list(csv.DictReader(fh))
+    nj = sum(1 for c in tg[0] if c.startswith("tau_ext")) if tg else 0
+    step = max((abs(float(b["tau_ext%d" % (j + 1)]) - float(a["tau_ext%d" % (j + 1)])) for a, b in zip(tg, tg[1:])
+                if float(a["contact"]) > 0 or float(b["contact"]) > 0 for j in range(nj)), default=-1)
     print("NOTE: wam7_elbow_contact ext_torque_err_rms_nm %.2f N*m against issue 17's 0.5 (the pole is a 3.2e5 N/m "
-          "spring: the contact torque steps by up to %.1f N*m between periods); an EXACT estimate one period late "
-          "costs %s N*m RMS here, and from 2 periods of these encoders (CTS 4096) a torque step is known only to "
-          "sigma %s N*m (tools/observer_bound.py; docs/obstacles.md)" %
-          (ch["ext_torque_err_rms_nm"] or -1, bound.get("tau_ext_max_nm") or -1,
+          "spring: the contact torque reaches %.1f N*m and moves by up to %.1f N*m between periods); an EXACT "
+          "estimate one period late costs %s N*m RMS here, and from 2 periods of these encoders (CTS 4096) a "
+          "torque step is known only to sigma %s N*m (tools/observer_bound.py; docs/obstacles.md)" %
+          (ch["ext_torque_err_rms_nm"] or -1, bound.get("tau_ext_max_nm") or -1, step,
            "%.2f" % d1 if d1 is not None else "?", "%.2f" % s2 if s2 is not None else "?"))
     check("wam7_elbow_contact: ext_torque_free_max_nm <= 1.0 away from the contact",
           ch["ext_torque_free_max_nm"] is not None and ch["ext_torque_free_max_nm"] <= 1.0,

@@ -349,9 +349,10 @@ static void test_tool_pose_and_step_check(void **state)
     sim_world_destroy(w);
 }
 
-/* Depth (m) a 1 kg ball settles at on a static box, with internal step dt_s; k > 0: the box's contact spring
- * (N/m) and damper (N*s/m), else the sim config's ERP/CFM. */
-static double ball_depth(double dt_s, double k, double c)
+/* A world with internal step dt_s, a static 0.2 m box 2 m from the arm's base (k > 0: its contact spring,
+ * N/m, and damper, N*s/m; else the sim config's ERP/CFM) and a ball of mass_kg (radius 5 cm) 2 mm above it,
+ * the arm holding still. */
+static sim_world_t *ball_over_box(double dt_s, double k, double c, double mass_kg)
 {
     chain_model_t m;
     char err[512];
@@ -365,7 +366,7 @@ static double ball_depth(double dt_s, double k, double c)
     assert_non_null(w);
     sim_object_t o;
     memset(&o, 0, sizeof o);
-    o.shape = SIM_SHAPE_BOX; /* 2 m away from the arm's base */
+    o.shape = SIM_SHAPE_BOX;
     o.size_m[0] = o.size_m[1] = o.size_m[2] = 0.2;
     o.xyz_m[0] = 2.0;
     o.contact_stiffness_n_m = k;
@@ -375,11 +376,19 @@ static double ball_depth(double dt_s, double k, double c)
     o.shape = SIM_SHAPE_SPHERE;
     o.size_m[0] = 0.05;
     o.xyz_m[0] = 2.0, o.xyz_m[2] = 0.1 + 0.05 + 0.002;
-    o.mass_kg = 1.0;
+    o.mass_kg = mass_kg;
     assert_int_equal(sim_world_add_object(w, &o), 1);
     double G[SIM_MAX_JOINTS];
     sim_world_gravity(w, G);
-    sim_world_set_torque(w, G); /* the arm holds still */
+    sim_world_set_torque(w, G);
+    return w;
+}
+
+/* Depth (m) a 1 kg ball settles at on a static box, with internal step dt_s; k > 0: the box's contact spring
+ * (N/m) and damper (N*s/m), else the sim config's ERP/CFM. */
+static double ball_depth(double dt_s, double k, double c)
+{
+    sim_world_t *w = ball_over_box(dt_s, k, c, 1.0);
     sim_snapshot_t *s = malloc(sizeof *s);
     assert_non_null(s);
     /* the ball sleeps once slower than 5 mm/s (world.c): the last step its contact carried it is the one at
@@ -430,33 +439,7 @@ static void test_contact_compliance(void **state)
  * 340 N*s/m) with internal step dt_s: its deepest overlap (m) and largest contact force (N). */
 static void ball_impact(double dt_s, double k, double c, double *depth_max, double *force_max)
 {
-    chain_model_t m;
-    char err[512];
-    sim_config_t cfg;
-    ts_load_robot("wam7", &m);
-    if (sim_config_load("config/sim/wam7.ini", m.n_joints, &cfg, err, sizeof err) != 0) {
-        fail_msg("%s", err);
-    }
-    cfg.dt_s = dt_s;
-    sim_world_t *w = sim_world_create(&m, &cfg, err, sizeof err);
-    assert_non_null(w);
-    sim_object_t o;
-    memset(&o, 0, sizeof o);
-    o.shape = SIM_SHAPE_BOX;
-    o.size_m[0] = o.size_m[1] = o.size_m[2] = 0.2;
-    o.xyz_m[0] = 2.0;
-    o.contact_stiffness_n_m = k;
-    o.contact_damping_ns_m = c;
-    assert_int_equal(sim_world_add_object(w, &o), 0);
-    memset(&o, 0, sizeof o);
-    o.shape = SIM_SHAPE_SPHERE;
-    o.size_m[0] = 0.05;
-    o.xyz_m[0] = 2.0, o.xyz_m[2] = 0.1 + 0.05 + 0.002;
-    o.mass_kg = 20.0;
-    assert_int_equal(sim_world_add_object(w, &o), 1);
-    double G[SIM_MAX_JOINTS];
-    sim_world_gravity(w, G);
-    sim_world_set_torque(w, G);
+    sim_world_t *w = ball_over_box(dt_s, k, c, 20.0);
     sim_snapshot_t *s = malloc(sizeof *s);
     assert_non_null(s);
     *depth_max = 0, *force_max = 0;
