@@ -32,7 +32,10 @@
  * <= theta_pre_step_max_rad/Δt; while FCC/OA's torque rule fires or holds, a
  * is fcc_accel_frac·qdd_max when larger: a link pressed on an obstacle
  * yields as fast as the joint can change its rate, since the contact force
- * grows with every millimetre the elbow goes on pressing). `candidates` evenly spaced rates of it are
+ * grows with every millimetre the elbow goes on pressing). When the caller
+ * passes the rates its path scaling can follow (ctx->rate_bounded,
+ * redundancy_feasible_rates) the window is confined to them, or, out of its
+ * reach, moves toward them at limit_accel_frac·qdd_max. `candidates` evenly spaced rates of it are
  * evaluated. The square solve is linear in the rate, q̇ = a + θ̇_k·s
  * (square_jacobian_basis), so two solves serve every candidate (and the
  * nominal rate, and redundancy_step's final split); the look-ahead values
